@@ -300,3 +300,55 @@ fn area_takes_a_measure_and_caustic_is_known() {
         "#,
     );
 }
+
+#[test]
+fn a_uniform_holding_each_lights_parameter_in_an_illuminance_loop_is_silent() {
+    // Rim-light shaders: a uniform per light, read from the light with
+    // lightsource() and reset when the light lacks the parameter.
+    let w = warnings(
+        r#"
+        surface rimmed(float Krim = 1)
+        {
+            color rim = 0;
+            uniform float isrim;
+            illuminance (P, normalize(N), PI) {
+                if (lightsource("__rimlight", isrim) == 0)
+                    isrim = 0;
+                if (isrim > 0)
+                    rim += Cl;
+            }
+            uniform float seen = 0;
+            illuminance (P, normalize(N), PI / 2) {
+                if (normalize(L) . normalize(N) > 0.5)
+                    seen = 1;
+            }
+            Ci = Krim * rim + seen;
+        }
+        "#,
+        &[],
+    );
+    // Only the assignment under a condition that varies inside the loop.
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].starts_with("`seen` is uniform"), "{w:?}");
+}
+
+#[test]
+fn a_shader_may_assign_to_a_parameter_that_is_not_output() {
+    // K-3D's layered shaders use parameters as scratch variables, with
+    // values that vary from point to point (Aqsis compiles them).
+    let w = warnings(
+        r#"
+        surface banded(float Kd = 1; color lit = 0; float level = 0)
+        {
+            lit = Kd * diffuse(faceforward(normalize(N), I));
+            level = comp(lit, 0);
+            level = level * 2;
+            Ci = lit * level;
+        }
+        "#,
+        &[],
+    );
+    assert_eq!(w.len(), 2, "one warning a parameter: {w:?}");
+    assert!(w[0].starts_with("`lit` is a shader parameter that is not `output`"), "{w:?}");
+    assert!(w[1].starts_with("`level` is a shader parameter that is not `output`"), "{w:?}");
+}

@@ -170,3 +170,9 @@ fn the_dicing_area_is_the_micropolygons_area() {
     assert_eq!(a, b);
     assert_eq!(a, c);
 }
+
+#[test]
+fn assigning_to_a_shader_parameter_works_on_a_varying_copy() {
+    let ci = surface("surface t(float k = 2) { k = k * s; Ci = k; }");
+    assert_eq!(ci, [0.0, 2.0, 4.0, 6.0]);
+}

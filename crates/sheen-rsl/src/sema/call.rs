@@ -493,7 +493,7 @@ fn quiet_return_type(f: &ast::FunctionDef) -> Ty {
 
 /// Whether a function body assigns to the variable `name` (`name = …`,
 /// `name += …`, `name[i] = …`) anywhere outside nested function definitions.
-fn assigns_to(stmts: &[ast::Stmt], name: &str) -> bool {
+pub(super) fn assigns_to(stmts: &[ast::Stmt], name: &str) -> bool {
     fn expr(e: &ast::Expr, name: &str) -> bool {
         use ast::ExprKind as E;
         match &e.kind {

@@ -586,7 +586,12 @@ impl<'a> Lower<'a> {
             self.expr(value, None);
             return self.error_val();
         };
-        self.check_writable(id, name_span);
+        // A parameter's copy is written only if the value fits it (a varying
+        // value in a uniform copy is the one error to give).
+        let copy = matches!(self.vars[self.root_var(id)].kind, VarKind::Param { copy: true, .. });
+        if !copy {
+            self.check_writable(id, name_span);
+        }
         let var = self.var_val(id);
         let elem = match (var.ty, index) {
             (Ty::Array(b, _), Some(_)) => Ty::Val(b),
@@ -627,7 +632,9 @@ impl<'a> Lower<'a> {
             return self.error_val();
         };
         let name = self.vars[id].name.clone();
-        self.check_storage(v, var.varying, &name, value.span);
+        if self.check_storage(v, var.varying, &name, value.span) && copy {
+            self.check_writable(id, name_span);
+        }
         if let Some(i) = idx {
             if i.varying && !var.varying {
                 self.error(
@@ -671,7 +678,19 @@ impl<'a> Lower<'a> {
         let v = &self.vars[root];
         let name = self.vars[id].name.clone();
         match v.kind {
-            VarKind::Param { output: false } => self.error(
+            VarKind::Param { output: false, copy: true } => {
+                if self.warned.insert(format!("param copy {root}")) {
+                    self.report(
+                        Diagnostic::warning(format!(
+                            "`{name}` is a shader parameter that is not `output`: assigning to it \
+                             changes only this shader's own copy"
+                        ))
+                        .at(span)
+                        .with_note(format!("declare it `output {}` to pass the new value on", v.ty.name())),
+                    );
+                }
+            }
+            VarKind::Param { output: false, copy: false } => self.error(
                 span,
                 format!(
                     "`{name}` is a shader parameter, which is read-only; declare it `output` to assign to it"
@@ -721,7 +740,9 @@ impl<'a> Lower<'a> {
     pub(super) fn check_uniform_in_varying(&mut self, id: VarId, span: Span) {
         let root = self.root_var(id);
         let v = &self.vars[root];
-        if !v.varying && v.varying_depth < self.varying_depth && !v.ty.is_error() {
+        // Light loops entered since the declaration do not count.
+        let lights = self.light_loops.iter().filter(|&&d| d > v.varying_depth).count() as u32;
+        if !v.varying && v.varying_depth + lights < self.varying_depth && !v.ty.is_error() {
             let name = self.vars[id].name.clone();
             self.report(
                 Diagnostic::warning(format!(

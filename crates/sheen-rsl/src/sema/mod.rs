@@ -111,6 +111,10 @@ pub(crate) struct Lower<'a> {
     inlines: Vec<InlineCtx>,
     in_illuminance: u32,
     in_illuminate: u32,
+    /// `varying_depth` inside each enclosing `illuminance`, `illuminate` or
+    /// `solar` body: its points vary, but a uniform assigned there holds
+    /// one value per light, which is what shaders keep in one.
+    light_loops: Vec<u32>,
     warned: HashSet<String>,
     /// The body being lowered has a parse error: unused-variable warnings
     /// would only echo it.
@@ -158,6 +162,7 @@ impl<'a> Lower<'a> {
             inlines: vec![],
             in_illuminance: 0,
             in_illuminate: 0,
+            light_loops: vec![],
             warned: HashSet::new(),
             broken_body: false,
             pending_unused: vec![],
@@ -526,7 +531,7 @@ impl<'a> Lower<'a> {
                 ty,
                 varying,
                 reg,
-                kind: VarKind::Param { output: p.output },
+                kind: VarKind::Param { output: p.output, copy: false },
                 span: p.name.span,
                 varying_depth: 0,
                 used: true,
@@ -557,6 +562,7 @@ impl<'a> Lower<'a> {
             });
         }
         self.code.params = regs;
+        self.copy_assigned_params(s);
         let body = self.begin_body(&s.body.stmts);
         self.push_scope();
         for st in &s.body.stmts {
@@ -567,6 +573,33 @@ impl<'a> Lower<'a> {
         let code = std::mem::take(&mut self.code);
         let source_name = self.map.get(s.span.file).map(|f| f.name.clone()).unwrap_or_default();
         ShaderProgram { name: s.name.name.clone(), kind: s.kind, params, source_name, code }
+    }
+
+    /// A parameter that is not `output` but that the body assigns to gets a
+    /// private copy, made once its default and any override are in: Aqsis
+    /// compiles such shaders (K-3D's), and the shader then works on the
+    /// copy while the parameter keeps the value it was given. Like a local,
+    /// the copy is varying unless the parameter is declared `uniform`.
+    fn copy_assigned_params(&mut self, s: &'a ast::ShaderDef) {
+        for p in &s.params {
+            if p.output || p.array.is_some() || !call::assigns_to(&s.body.stmts, &p.name.name) {
+                continue;
+            }
+            let Some(Binding::Var(id)) = self.scopes.local(self.cur, &p.name.name).cloned() else { continue };
+            let (ty, src) = (self.vars[id].ty, self.vars[id].reg);
+            let Ty::Val(base) = ty else { continue };
+            let varying = p.ty.detail != Some(ast::Detail::Uniform);
+            let reg = self.new_reg(base, None, varying, RegKind::Var, Some(&p.name.name));
+            self.emit(Inst::Copy { dst: reg, src }, p.name.span);
+            self.vars.push(VarInfo {
+                reg,
+                varying,
+                kind: VarKind::Param { output: false, copy: true },
+                ..self.vars[id].clone()
+            });
+            let copy = self.vars.len() - 1;
+            self.scopes.declare(self.cur, &p.name.name, Binding::Var(copy));
+        }
     }
 
     /// Initialises variable `id` from an initialiser (a value or `{…}` list).
@@ -609,7 +642,9 @@ impl<'a> Lower<'a> {
     }
 
     /// Varying data may not be stored in a uniform variable.
-    fn check_storage(&mut self, v: Val, target_varying: bool, name: &str, span: Span) {
+    /// Whether a value of `v`'s class may be stored in the target (an
+    /// error, reported here, if not).
+    fn check_storage(&mut self, v: Val, target_varying: bool, name: &str, span: Span) -> bool {
         if v.varying && !target_varying && !v.ty.is_error() {
             self.error(
                 span,
@@ -618,7 +653,9 @@ impl<'a> Lower<'a> {
                      but this value varies from point to point"
                 ),
             );
+            return false;
         }
+        true
     }
 }
 

@@ -14,9 +14,12 @@ pub(crate) type ScopeId = usize;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum VarKind {
     Local,
-    /// A shader parameter (read-only unless `output`).
+    /// A shader parameter (read-only unless `output`) — or, for one that
+    /// is not `output` but that the body assigns to (`copy`), the shader's
+    /// private copy of it.
     Param {
         output: bool,
+        copy: bool,
     },
     /// A function parameter bound to the caller's argument — or, for a
     /// parameter that is not `output` but that the body assigns to

@@ -438,7 +438,9 @@ impl<'a> Lower<'a> {
         self.loops.push(LoopCtx { loop_mask, iter_mask: self.mask_depth });
         self.varying_depth += 1;
         self.in_illuminance += 1;
+        self.light_loops.push(self.varying_depth);
         self.stmt(body);
+        self.light_loops.pop();
         self.in_illuminance -= 1;
         self.varying_depth -= 1;
         self.loops.pop();
@@ -507,7 +509,9 @@ impl<'a> Lower<'a> {
         self.mask_depth += 1;
         self.varying_depth += 1;
         self.in_illuminate += 1;
+        self.light_loops.push(self.varying_depth);
         self.stmt(body);
+        self.light_loops.pop();
         self.in_illuminate -= 1;
         self.varying_depth -= 1;
         self.mask_depth -= 1;

@@ -1,0 +1,5 @@
+surface banded(uniform float level = 0)
+{
+    level = s;
+    Ci = level;
+}
