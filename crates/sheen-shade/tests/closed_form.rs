@@ -116,6 +116,64 @@ fn plastic_under_ambient_and_distant_light() {
 }
 
 #[test]
+fn metal_is_the_tinted_highlight_of_every_light_with_opacity() {
+    let (metal, amb, dist, point) =
+        (standard("metal"), standard("ambientlight"), standard("distantlight"), standard("pointlight"));
+    let surf = [set(&metal, "Ka", &[0.5]), set(&metal, "Ks", &[0.9]), set(&metal, "roughness", &[0.25])];
+    let a = [set(&amb, "intensity", &[0.1])];
+    let d =
+        [set(&dist, "intensity", &[0.7]), set(&dist, "from", &[0.0, 1.0, 0.0]), set(&dist, "to", &[0.0; 3])];
+    let from = Vec3::new(-2.0, 0.5, 997.0);
+    let pl = [set(&point, "intensity", &[6.0]), set(&point, "from", &from.to_array())];
+    let (mut grid, normals) = sphere_grid(15);
+    let (cs, os) = (Color::new(0.9, 0.6, 0.2), Color::new(0.5, 0.75, 1.0));
+    for i in 0..grid.len() {
+        grid.set_color(Global::Cs, i, cs);
+        grid.set_color(Global::Os, i, os);
+    }
+    let lights = [binding(&amb, &a), binding(&dist, &d), binding(&point, &pl)];
+    let warnings = shade(&mut grid, binding(&metal, &surf), &lights);
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let v = Vec3::new(0.0, 0.0, -1.0);
+    let lobe = |n: Vec3, l: Vec3| {
+        let l = l.normalize();
+        if n.dot(l) < 0.0 {
+            return 0.0;
+        }
+        n.dot((l + v).normalize()).max(0.0).powf(8.0 / 0.25)
+    };
+    let err = max_error(&grid, |i| {
+        let n = normals[i].normalize();
+        let p = normals[i] + Vec3::new(0.0, 0.0, 1000.0);
+        let spec =
+            0.7 * lobe(n, Vec3::new(0.0, 1.0, 0.0)) + 6.0 / (from - p).length_squared() * lobe(n, from - p);
+        os * cs * (Color::grey(0.5 * 0.1) + Color::grey(0.9 * spec))
+    });
+    assert!(err < 1e-4, "max error {err}");
+    for i in 0..grid.len() {
+        assert_eq!(grid.color(Global::Oi, i), os);
+    }
+}
+
+#[test]
+fn constant_is_the_surface_colour_times_opacity_whatever_the_lights() {
+    let (constant, dist) = (standard("constant"), standard("distantlight"));
+    let (mut grid, _) = sphere_grid(9);
+    for i in 0..grid.len() {
+        let f = i as f32 / grid.len() as f32;
+        grid.set_color(Global::Cs, i, Color::new(f, 1.0 - f, 0.5));
+        grid.set_color(Global::Os, i, Color::new(0.25, 0.5, f));
+    }
+    let warnings = shade(&mut grid, binding(&constant, &[]), &[binding(&dist, &[])]);
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let err = max_error(&grid, |i| {
+        let f = i as f32 / grid.len() as f32;
+        Color::new(f * 0.25, (1.0 - f) * 0.5, 0.5 * f)
+    });
+    assert_eq!(err, 0.0);
+}
+
+#[test]
 fn matte_under_a_point_light_falls_off_with_the_square_of_distance() {
     let (matte, point) = (standard("matte"), standard("pointlight"));
     let from = Vec3::new(3.0, 1.0, 997.0);
