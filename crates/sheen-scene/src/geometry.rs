@@ -252,7 +252,19 @@ impl Scene<'_> {
             .checked(nurbs_direction("u", (0, p.nu), (1, p.uorder), (2, p.uknot), (3, p.umin, p.umax)), at)?;
         let v = self
             .checked(nurbs_direction("v", (5, p.nv), (6, p.vorder), (7, p.vknot), (8, p.vmin, p.vmax)), at)?;
-        let (nu, uorder, nv, vorder) = (u.0, u.1, v.0, v.1);
+        for (dir, d, arg) in [("u", &u, 0), ("v", &v, 5)] {
+            if let Some(given) = d.reduced_from {
+                self.warn(
+                    format!(
+                        "this `NuPatch` has {n} vertices in {dir}, fewer than its {dir} order {given}; \
+                         its {dir} order is reduced to {n}",
+                        n = d.n
+                    ),
+                    at.arg(arg),
+                );
+            }
+        }
+        let (nu, uorder, nv, vorder) = (u.n, u.order, v.n, v.order);
         let counts = ClassCounts::patches(
             (1 + nu - uorder) * (1 + nv - vorder),
             (2 + nu - uorder) * (2 + nv - vorder),
@@ -262,12 +274,12 @@ impl Scene<'_> {
         Some(Geometry::NuPatch {
             nu: nu as u32,
             uorder: uorder as u32,
-            uknot: p.uknot.to_vec(),
+            uknot: u.knots,
             umin: p.umin,
             umax: p.umax,
             nv: nv as u32,
             vorder: vorder as u32,
-            vknot: p.vknot.to_vec(),
+            vknot: v.knots,
             vmin: p.vmin,
             vmax: p.vmax,
             vars,
@@ -539,23 +551,34 @@ fn mesh_patches(
     Ok((patches, if periodic { patches } else { patches + 1 }))
 }
 
-/// One direction of a `NuPatch`: its vertex count and order (checked) from
-/// the arguments (index, value) for n, order, knots and the range.
+/// One direction of a `NuPatch`, checked: its vertex count, order and
+/// knots.
+struct NurbsDirection {
+    n: u64,
+    order: u64,
+    knots: Vec<f32>,
+    /// The order given, when it exceeded the vertex count and was reduced.
+    reduced_from: Option<u64>,
+}
+
+/// One direction of a `NuPatch` from the arguments (index, value) for n,
+/// order, knots and the range. With fewer vertices than its order, the
+/// order is reduced to the vertex count (rib.md §8.5) and the knot vector,
+/// which was written for the order given, loses the knots it no longer
+/// needs equally from both ends (the end one more when their number is odd),
+/// so a clamped vector stays clamped.
 fn nurbs_direction(
     dir: &str,
     (n_arg, n): (usize, i32),
     (order_arg, order): (usize, i32),
     (knot_arg, knots): (usize, &[f32]),
     (range_arg, min, max): (usize, f32, f32),
-) -> Checked<(u64, u64)> {
+) -> Checked<NurbsDirection> {
     if order < 1 {
         return Err((order_arg, format!("`{dir}order` of this `NuPatch` must be at least 1, not {order}")));
     }
-    if n < order {
-        return Err((
-            n_arg,
-            format!("this `NuPatch` has {n} vertices in {dir}, fewer than its {dir} order {order}"),
-        ));
+    if n < 1 {
+        return Err((n_arg, format!("this `NuPatch` needs at least 1 vertex in {dir}, not {n}")));
     }
     let (n, order) = (n as u64, order as u64);
     if knots.len() as u64 != n + order {
@@ -579,13 +602,20 @@ fn nurbs_direction(
             ),
         ));
     }
+    let (order, knots, reduced_from) = if n < order {
+        let extra = (order - n) as usize;
+        let front = extra / 2;
+        (n, knots[front..knots.len() - (extra - front)].to_vec(), Some(order))
+    } else {
+        (order, knots.to_vec(), None)
+    };
     let (lo, hi) = (knots[order as usize - 1], knots[n as usize]);
     if !(min < max && min >= lo && max <= hi) {
         return Err((range_arg, format!(
             "the {dir} range {min} to {max} of this `NuPatch` must be increasing and within its knots' range {lo} to {hi}"
         )));
     }
-    Ok((n, order))
+    Ok(NurbsDirection { n, order, knots, reduced_from })
 }
 
 /// Curves' vertex counts for their type and wrap (rib.md §8.10).

@@ -330,6 +330,29 @@ fn nurbs_subdivision_curves_points_and_blobs() {
     assert_eq!((code.len(), floats.len(), strings), (9, 20, vec!["flat.zfile".to_string()]));
 }
 
+#[test]
+fn a_nupatch_with_fewer_vertices_than_its_order_has_its_order_reduced() {
+    // Two vertices in u with order 4 (and the six knots written for it):
+    // a linear span, the knots trimmed one from each end. An odd number
+    // of knots to drop takes the extra one from the end.
+    let body = format!("NuPatch 2 4 [0 0 0 1 1 1] 0 1 3 5 [0 0 0 0 1 1 1 2] 0 1 {}", points(6));
+    let (frames, diags) = run(&format!("WorldBegin\n{body}\nWorldEnd"));
+    let Geometry::NuPatch { nu, uorder, uknot, nv, vorder, vknot, .. } = &frames[0].primitives[0].geometry
+    else {
+        panic!("{diags}")
+    };
+    assert_eq!((*nu, *uorder, uknot.as_slice()), (2, 2, &[0.0, 0.0, 1.0, 1.0][..]));
+    assert_eq!((*nv, *vorder, vknot.as_slice()), (3, 3, &[0.0, 0.0, 0.0, 1.0, 1.0, 1.0][..]));
+    assert_eq!(
+        diags.lines().filter(|l| l.starts_with("warning")).collect::<Vec<_>>(),
+        [
+            "warning: this `NuPatch` has 2 vertices in u, fewer than its u order 4; its u order is reduced to 2",
+            "warning: this `NuPatch` has 3 vertices in v, fewer than its v order 5; its v order is reduced to 3",
+        ]
+    );
+    assert!(!diags.contains("error"), "{diags}");
+}
+
 /// The first line of the only diagnostic of a world body, which must drop
 /// its primitive.
 fn refused(body: &str) -> String {
@@ -361,7 +384,7 @@ fn positional_arguments_that_do_not_agree() {
         ("PatchMesh \"bilinear\" 2 \"wrapped\" 2 \"nonperiodic\" \"Pz\" [0 0 0 0]", "error: unknown `PatchMesh` wrap `wrapped`; expected \"periodic\" or \"nonperiodic\""),
         ("NuPatch 4 4 [0 0 0 0 1 1 1] 0 1 2 2 [0 0 1 1] 0 1 \"Pz\" [0]", "error: `uknot` of this `NuPatch` has 7 knots; nu + uorder = 8"),
         ("NuPatch 4 4 [0 0 0 0 1 1 1 1] 0 1 2 2 [0 1 0 1] 0 1 \"Pz\" [0]", "error: `vknot` of this `NuPatch` decreases: knot 2 is 0 after 1"),
-        ("NuPatch 2 4 [0 0 0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 \"Pz\" [0]", "error: this `NuPatch` has 2 vertices in u, fewer than its u order 4"),
+        ("NuPatch 0 4 [0 0 0 0] 0 1 2 2 [0 0 1 1] 0 1 \"Pz\" [0]", "error: this `NuPatch` needs at least 1 vertex in u, not 0"),
         ("NuPatch 4 0 [0 0 0 0] 0 1 2 2 [0 0 1 1] 0 1 \"Pz\" [0]", "error: `uorder` of this `NuPatch` must be at least 1, not 0"),
         ("NuPatch 4 4 [0 0 0 0 1 1 1 1] 0 2 2 2 [0 0 1 1] 0 1 \"Pz\" [0]", "error: the u range 0 to 2 of this `NuPatch` must be increasing and within its knots' range 0 to 1"),
         ("NuPatch 4 4 [0 0 0 0 1 1 1 1] 0 1 2 2 [0 0 1 1] 0 1 \"Pz\" [0 0 0 0 0 0 0 0]", "error: `NuPatch` has no \"P\" or \"Pw\" (vertex positions)"),
