@@ -20,9 +20,7 @@ const MAX_BUCKET_SIZE: u32 = 256;
 const MAX_GRID_SIZE: u32 = 1 << 14;
 /// Most eye splits of one piece.
 const MAX_EYE_SPLITS: u32 = 32;
-/// Finest shading rate: micropolygons below 1/64 pixel are finer than the
-/// samples of any sensible PixelSamples.
-pub(crate) const MIN_SHADING_RATE: f32 = 1.0 / 64.0;
+use sheen_scene::MIN_SHADING_RATE;
 
 pub(crate) struct FrameSetup {
     pub camera: Camera,

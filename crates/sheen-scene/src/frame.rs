@@ -269,6 +269,11 @@ pub enum ShadingInterpolation {
     Smooth,
 }
 
+/// Finest shading rate: micropolygons below 1/64 pixel are finer than the
+/// samples of any sensible `PixelSamples`, and a rate of 1e-6 would make
+/// grids without end.
+pub const MIN_SHADING_RATE: f32 = 1.0 / 64.0;
+
 /// The attributes a primitive was declared under (rib.md §7 defaults).
 #[derive(Clone, Debug)]
 pub struct Attributes {
@@ -279,6 +284,7 @@ pub struct Attributes {
     pub atmosphere: Option<Arc<ShaderInstance>>,
     /// Indices into [`Frame::lights`] of the lights that are on, ascending.
     pub lights: Vec<u32>,
+    /// Micropolygon area in pixels; never below [`MIN_SHADING_RATE`] from RIB.
     pub shading_rate: f32,
     pub shading_interpolation: ShadingInterpolation,
     /// 1 or 2.

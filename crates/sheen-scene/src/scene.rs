@@ -822,7 +822,13 @@ impl Ri for Scene<'_> {
         if !self.attribute_sample("ShadingRate", at) {
             return;
         }
-        if rate > 0.0 {
+        if rate > 0.0 && rate < MIN_SHADING_RATE {
+            self.warn(
+                format!("ShadingRate {rate} is finer than {MIN_SHADING_RATE}; using {MIN_SHADING_RATE}"),
+                at.arg(0),
+            );
+            self.attrs().shading_rate = MIN_SHADING_RATE;
+        } else if rate > 0.0 {
             self.attrs().shading_rate = rate;
         } else {
             self.error(format!("`ShadingRate` must be positive, not {rate}"), at.arg(0));

@@ -454,6 +454,17 @@ fn unsupported_requests_warn_once() {
 }
 
 #[test]
+fn a_shading_rate_finer_than_sheen_dices_is_clamped_where_it_is_set() {
+    let (frames, diags) = run("WorldBegin ShadingRate 1e-6 Sphere 1 -1 1 360 WorldEnd");
+    assert_eq!(frames[0].primitives[0].attributes.shading_rate, MIN_SHADING_RATE);
+    assert_eq!(
+        diags,
+        "warning: ShadingRate 0.000001 is finer than 0.015625; using 0.015625\n  --> t.rib:1:24\n  |\n\
+         1 | WorldBegin ShadingRate 1e-6 Sphere 1 -1 1 360 WorldEnd\n  |                        ^^^^\n\n"
+    );
+}
+
+#[test]
 fn bad_values_are_reported_and_ignored() {
     let (frames, diags) = run(
         "Format 100000 10 1 ScreenWindow 1 1 -1 1 CropWindow .5 .5 0 1 Clipping 10 1 Exposure 1 0\n\
