@@ -8,7 +8,7 @@ use crate::hider::{DepthFilter, Lens, SampleSettings};
 use crate::imaging::Imaging;
 use sheen_diag::{Diagnostic, Reporter};
 use sheen_math::Vec3;
-use sheen_scene::{Options, Quantize};
+use sheen_scene::{Options, Quantize, MIN_SHADING_RATE};
 
 /// Most pixels one render holds (8192 × 8192).
 const MAX_PIXELS: u64 = 1 << 26;
@@ -20,7 +20,6 @@ const MAX_BUCKET_SIZE: u32 = 256;
 const MAX_GRID_SIZE: u32 = 1 << 14;
 /// Most eye splits of one piece.
 const MAX_EYE_SPLITS: u32 = 32;
-use sheen_scene::MIN_SHADING_RATE;
 
 pub(crate) struct FrameSetup {
     pub camera: Camera,
