@@ -1,19 +1,44 @@
 /* shadowpoint: point light with inverse-square falloff whose light is
- * stopped where the shadow map says something lies between it and the
- * surface. samples, width and blur go to shadow(); bias < 0 takes
- * Option "shadow" "bias". */
+ * stopped where a shadow map says something lies between it and the
+ * surface: shadowname, one map for every direction, or PRMan's six maps
+ * rendered from the light along the world axes (sfpx looks along +x, sfnx
+ * along -x, ...), each used for the points in its direction. samples,
+ * width and blur go to shadow(); bias < 0 takes Option "shadow" "bias". */
 light shadowpoint(float intensity = 1; color lightcolor = 1;
                   point from = point "shader" (0, 0, 0);
-                  string shadowname = ""; float samples = 16; float width = 1; float blur = 0;
+                  string shadowname = "";
+                  string sfpx = ""; string sfnx = ""; string sfpy = "";
+                  string sfny = ""; string sfpz = ""; string sfnz = "";
+                  float samples = 16; float width = 1; float blur = 0;
                   float bias = -1;)
 {
     uniform float b = bias;
     if (b < 0)
         option("shadow:bias", b);
+#define SHADOWMAP(name) \
+    if (name != "") \
+        shadowed = shadow(name, Ps, "samples", samples, "swidth", width, "twidth", width, \
+                          "blur", blur, "bias", b)
+    uniform float faces =
+        (sfpx != "" || sfnx != "" || sfpy != "" || sfny != "" || sfpz != "" || sfnz != "") ? 1 : 0;
     illuminate(from) {
         Cl = intensity * lightcolor / (L . L);
-        if (shadowname != "")
-            Cl *= 1 - shadow(shadowname, Ps, "samples", samples, "swidth", width, "twidth", width,
-                             "blur", blur, "bias", b);
+        float shadowed = 0;
+        if (shadowname != "") {
+            SHADOWMAP(shadowname);
+        } else if (faces != 0) {
+            /* L runs from the light to the point: its largest world axis
+             * names the map whose view holds the point. */
+            vector Lw = vtransform("world", L);
+            float ax = abs(xcomp(Lw)), ay = abs(ycomp(Lw)), az = abs(zcomp(Lw));
+            if (ax >= ay && ax >= az) {
+                if (xcomp(Lw) > 0) { SHADOWMAP(sfpx); } else { SHADOWMAP(sfnx); }
+            } else if (ay >= az) {
+                if (ycomp(Lw) > 0) { SHADOWMAP(sfpy); } else { SHADOWMAP(sfny); }
+            } else {
+                if (zcomp(Lw) > 0) { SHADOWMAP(sfpz); } else { SHADOWMAP(sfnz); }
+            }
+        }
+        Cl *= 1 - shadowed;
     }
 }

@@ -311,6 +311,62 @@ fn bias_removes_self_shadowing_acne() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// PRMan's `shadowpoint` maps: a light at the origin, a floor at y = −3
+/// under a ball at (0, −1.5, 0) and a wall at x = 3 behind a ball at
+/// (1.5, 0, 0), with depth maps looking down −y (`sfny`) and along +x
+/// (`sfpx`) only. Each surface must be shadowed through the map of its own
+/// direction: the shadow disc of radius 3·0.5/√(1.5² − 0.5²) = 1.06 about
+/// the foot of each ball, sampled 0.85 from its centre, and lit at 1.65.
+#[test]
+fn shadowpoint_takes_each_points_shadow_from_the_map_of_its_direction() {
+    let dir = scratch("shadowpoint");
+    let geometry = "AttributeBegin Translate 0 -1.5 0 Sphere 0.5 -0.5 0.5 360 AttributeEnd
+AttributeBegin Translate 1.5 0 0 Sphere 0.5 -0.5 0.5 360 AttributeEnd
+Polygon \"P\" [-2 -3 -2  2 -3 -2  2 -3 2  -2 -3 2]
+Polygon \"P\" [3 -2 -2  3 2 -2  3 2 2  3 -2 2]\n";
+    let mut rib = String::new();
+    for (k, (map, view)) in
+        [("ny", "1 0 0 0  0 0 -1 0  0 1 0 0  0 0 0 1"), ("px", "0 0 1 0  0 1 0 0  1 0 0 0  0 0 0 1")]
+            .iter()
+            .enumerate()
+    {
+        rib += &format!(
+            "FrameBegin {k}\nFormat 256 256 1\nPixelSamples 1 1\nPixelFilter \"box\" 1 1\n\
+             Hider \"hidden\" \"jitter\" [0]\nDisplay \"{map}.z\" \"zfile\" \"z\"\n\
+             Projection \"perspective\" \"fov\" [90]\nTransform [{view}]\n\
+             WorldBegin\n{geometry}WorldEnd\nFrameEnd\nMakeShadow \"{map}.z\" \"{map}.shd\"\n"
+        );
+    }
+    // The floor seen from above, the wall from the light's side; with the
+    // maps and without.
+    let views =
+        [("floor", "1 0 0 0  0 0 -1 0  0 1 0 0  0 0 20 1"), ("wall", "0 0 1 0  0 1 0 0  1 0 0 0  0 0 10 1")];
+    for (name, view) in views {
+        for (suffix, maps) in
+            [("shadowed", "\"sfny\" \"ny.shd\" \"sfpx\" \"px.shd\" \"bias\" 0.05"), ("lit", "")]
+        {
+            rib += &format!(
+                "FrameBegin 9\nFormat 40 40 1\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\n\
+                 Quantize \"rgba\" 0 0 0 0\nDisplay \"{name}-{suffix}.tif\" \"file\" \"rgb\"\n\
+                 ScreenWindow -2 2 -2 2\nTransform [{view}]\nWorldBegin\n\
+                 LightSource \"shadowpoint\" 1 \"intensity\" 20 {maps}\nSurface \"matte\"\n{geometry}WorldEnd\nFrameEnd\n"
+            );
+        }
+    }
+    assert_eq!(render(&dir, &rib), "");
+    // Floor: pixel (20, r) is x = 0.05, z = 2 − (r + ½)·0.1. Wall: pixel
+    // (c, 19) is y = 0.05, z = (c + ½)·0.1 − 2.
+    for (name, inside, outside) in [("floor", (20, 11), (20, 3)), ("wall", (28, 19), (36, 19))] {
+        let (shadowed, lit) =
+            (floats(&dir, &format!("{name}-shadowed.tif")), floats(&dir, &format!("{name}-lit.tif")));
+        let ratio = |(x, y): (u32, u32)| shadowed.get(x, y, 0) / lit.get(x, y, 0);
+        assert!(lit.get(inside.0, inside.1, 0) > 0.1, "{name} is lit at all");
+        assert!(ratio(inside) < 0.01, "{name}: {} in the shadow", ratio(inside));
+        assert!((ratio(outside) - 1.0).abs() < 1e-3, "{name}: {} outside it", ratio(outside));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 fn sheen(dir: &Path, args: &[&str]) -> (Option<i32>, String, String) {
     let o = Command::new(env!("CARGO_BIN_EXE_sheen")).args(args).current_dir(dir).output().unwrap();
     (
