@@ -95,6 +95,9 @@ pub enum BaseType {
     Normal,
     Matrix,
     Void,
+    /// A name used as a type that is not one (already reported): whatever is
+    /// declared with it has the error type, so its uses are not reported again.
+    Error,
 }
 
 impl BaseType {
@@ -108,6 +111,7 @@ impl BaseType {
             BaseType::Normal => "normal",
             BaseType::Matrix => "matrix",
             BaseType::Void => "void",
+            BaseType::Error => "<error>",
         }
     }
 }

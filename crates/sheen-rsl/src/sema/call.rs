@@ -468,7 +468,7 @@ fn quiet_value_type(b: ast::BaseType) -> Option<crate::program::ValueType> {
         ast::BaseType::Vector => V::Vector,
         ast::BaseType::Normal => V::Normal,
         ast::BaseType::Matrix => V::Matrix,
-        ast::BaseType::Void => return None,
+        ast::BaseType::Void | ast::BaseType::Error => return None,
     })
 }
 

@@ -10,7 +10,7 @@
 
 mod call;
 mod expr;
-mod scope;
+pub(crate) mod scope;
 mod stmt;
 mod texture;
 mod types;
@@ -466,6 +466,7 @@ impl<'a> Lower<'a> {
             ast::BaseType::Vector => ValueType::Vector,
             ast::BaseType::Normal => ValueType::Normal,
             ast::BaseType::Matrix => ValueType::Matrix,
+            ast::BaseType::Error => ValueType::Float,
             ast::BaseType::Void => {
                 self.error(span, "`void` is only a function's return type; a variable needs a value type");
                 ValueType::Float

@@ -57,6 +57,7 @@ impl<'a> Lower<'a> {
     fn local_decl(&mut self, ty: &ast::TypeSpec, d: &'a ast::Declarator) {
         let base = self.value_type(ty.ty, ty.span);
         let vty = match &d.array {
+            _ if ty.ty == ast::BaseType::Error => Ty::Error,
             None => Ty::Val(base),
             Some(ast::ArraySize::Fixed(n, _)) => Ty::Array(base, *n),
             Some(ast::ArraySize::Open(span)) => match &d.init {

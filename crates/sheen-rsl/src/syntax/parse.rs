@@ -998,6 +998,24 @@ impl Parser<'_> {
                     None => StmtKind::Error,
                 }
             }
+            // `colr c = 0;`: a declaration whose type is misspelt. One error
+            // here; the variable is declared with the error type so its uses
+            // are not reported again.
+            Tok::Ident
+                if self.nth(1).kind == Tok::Ident
+                    && matches!(self.nth(2).kind, Tok::Assign | Tok::Semi | Tok::Comma | Tok::LBracket) =>
+            {
+                let name = self.text(&t).to_string();
+                let mut d = Diagnostic::error(format!("`{name}` is not a type")).at(t.span);
+                let types = ["float", "string", "color", "point", "vector", "normal", "matrix"];
+                let sugg = crate::sema::scope::suggestions(&name, types.iter().map(|s| s.to_string()));
+                if let Some(best) = sugg.first() {
+                    d = d.with_note(format!("did you mean `{best}`?"));
+                }
+                self.report(self.pos, d);
+                self.bump();
+                self.declaration(false, TypeSpec { detail: None, ty: BaseType::Error, span: t.span })
+            }
             Tok::LParen if self.is_paren_block() => {
                 let what = match body_of {
                     Some(c) => format!("the body of `{c}` must start with `{{`, not `(`"),
