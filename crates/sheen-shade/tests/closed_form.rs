@@ -173,6 +173,66 @@ fn constant_is_the_surface_colour_times_opacity_whatever_the_lights() {
     assert_eq!(err, 0.0);
 }
 
+/// The standard atmospheres over a constant surface: Ci and Oi mixed
+/// toward the background and white by the fraction each one's formula
+/// gives (rsl.md §13). The camera is orthographic: I = (0, 0, Pz).
+#[test]
+fn fog_and_depthcue_mix_toward_the_background_by_distance_and_depth() {
+    let constant = standard("constant");
+    let (fog, depthcue) = (standard("fog"), standard("depthcue"));
+    let bg = Color::new(0.2, 0.4, 0.6);
+    let fog_params = [set(&fog, "distance", &[800.0]), set(&fog, "background", &[0.2, 0.4, 0.6])];
+    let cue_params = [
+        set(&depthcue, "mindistance", &[0.0999]),
+        set(&depthcue, "maxdistance", &[0.09998]),
+        set(&depthcue, "background", &[0.2, 0.4, 0.6]),
+    ];
+    let fraction_fog = |pz: f32| 1.0 - (-pz / 800.0).exp();
+    // depth(P) = (Pz − near)/(far − near) for clipping 0.1 to 10000.
+    let fraction_cue = |pz: f32| (((pz - 0.1) / 9999.9 - 0.0999) / (0.09998 - 0.0999)).clamp(0.0, 1.0);
+    for (volume, params, fraction) in [
+        (&fog, &fog_params[..], &fraction_fog as &dyn Fn(f32) -> f32),
+        (&depthcue, &cue_params[..], &fraction_cue),
+    ] {
+        let (mut grid, normals) = sphere_grid(11);
+        let (cs, os) = (Color::new(0.9, 0.5, 0.1), Color::new(0.5, 0.5, 0.5));
+        for i in 0..grid.len() {
+            grid.set_color(Global::Cs, i, cs);
+            grid.set_color(Global::Os, i, os);
+        }
+        let reporter = CollectingReporter::default();
+        let env = ShadingEnv {
+            camera_to_screen: Matrix::orthographic(0.1, 10000.0),
+            orthographic: true,
+            clipping: (0.1, 10000.0),
+            ..ShadingEnv::new(&reporter)
+        };
+        let shaders = GridShaders {
+            surface: Some(binding(&constant, &[])),
+            atmosphere: Some(binding(volume, params)),
+            ..Default::default()
+        };
+        ShadingContext::new().shade(&env, &ObjectInfo::default(), &mut grid, &shaders);
+        assert!(reporter.take().is_empty());
+        let mut fractions = vec![];
+        for (i, n) in normals.iter().enumerate() {
+            let d = fraction(1000.0 + n.z);
+            fractions.push(d);
+            let mix = |a: Color, b: Color| a * (1.0 - d) + b * d;
+            let (ci, oi) = (grid.color(Global::Ci, i), grid.color(Global::Oi, i));
+            let (want_ci, want_oi) = (mix(os * cs, bg), mix(os, Color::grey(1.0)));
+            for (got, want) in [(ci, want_ci), (oi, want_oi)] {
+                let err = (got.r - want.r).abs().max((got.g - want.g).abs()).max((got.b - want.b).abs());
+                assert!(err < 2e-3, "{}: point {i}, fraction {d}: {got:?} vs {want:?}", volume.name);
+            }
+        }
+        // Both shaders reach well into their ranges over the sphere.
+        let (lo, hi) = fractions.iter().fold((1.0f32, 0.0f32), |(lo, hi), &d| (lo.min(d), hi.max(d)));
+        assert!(hi - lo > 0.3 || volume.name == "fog", "{}: {lo}..{hi}", volume.name);
+        assert!(lo > 0.5 || volume.name == "depthcue", "fog: {lo}");
+    }
+}
+
 #[test]
 fn matte_under_a_point_light_falls_off_with_the_square_of_distance() {
     let (matte, point) = (standard("matte"), standard("pointlight"));
