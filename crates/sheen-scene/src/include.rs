@@ -15,20 +15,87 @@ use sheen_diag::{Diagnostic, Reporter, Span};
 use sheen_math::Vec3;
 use sheen_rib::{Include, Loc, Make, ParamList, Recording, Values};
 use sheen_rsl::{ShaderProgram, ValueType};
-use std::io::{BufRead, BufReader, Write};
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError};
+use std::time::Duration;
 
-/// A running `RunProgram` helper: asked for one expansion at a time.
+/// A running `RunProgram` helper: asked for one expansion at a time. Its
+/// output is read by a thread of its own, so that a helper that stops
+/// talking (or never started) is given up on instead of hanging the render.
 pub(crate) struct Program {
     child: Child,
     stdin: ChildStdin,
-    stdout: BufReader<ChildStdout>,
+    /// Chunks of the helper's output; an empty chunk or an error when it ends.
+    output: Receiver<std::io::Result<Vec<u8>>>,
+    /// Bytes read after the end of the last reply: the start of the next.
+    pending: Vec<u8>,
+}
+
+/// How long a helper may go without sending anything while a reply is
+/// awaited, and how large one reply may grow: beyond either, it is stopped.
+const REPLY_SILENCE: Duration = Duration::from_secs(30);
+const REPLY_BYTES: usize = 512 << 20;
+
+impl Program {
+    fn start(mut child: Child) -> Option<Program> {
+        let (stdin, mut stdout) = (child.stdin.take()?, child.stdout.take()?);
+        // Bounded, so a helper that writes without end waits for the reader.
+        let (send, output) = sync_channel(16);
+        std::thread::spawn(move || loop {
+            let mut chunk = vec![0; 64 << 10];
+            match stdout.read(&mut chunk) {
+                Ok(n) => {
+                    chunk.truncate(n);
+                    if send.send(Ok(chunk)).is_err() || n == 0 {
+                        return;
+                    }
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => {
+                    let _ = send.send(Err(e));
+                    return;
+                }
+            }
+        });
+        Some(Program { child, stdin, output, pending: Vec::new() })
+    }
+
+    /// The next reply, up to (not including) the byte 0377.
+    fn reply(&mut self, name: &str, silence: Duration, most: usize) -> Result<Vec<u8>, String> {
+        let mut rib = std::mem::take(&mut self.pending);
+        let mut searched = 0;
+        loop {
+            if let Some(i) = rib[searched..].iter().position(|&b| b == 0o377) {
+                self.pending = rib.split_off(searched + i + 1);
+                rib.pop();
+                return Ok(rib);
+            }
+            if rib.len() > most {
+                return Err(format!(
+                    "`{name}` sent more than {} MB without finishing its reply with the byte \\377; stopping it",
+                    most >> 20
+                ));
+            }
+            searched = rib.len();
+            match self.output.recv_timeout(silence) {
+                Ok(Ok(chunk)) if !chunk.is_empty() => rib.extend_from_slice(&chunk),
+                Err(RecvTimeoutError::Timeout) => {
+                    return Err(format!(
+                        "`{name}` sent nothing for {} s without finishing its reply with the byte \\377; stopping it",
+                        silence.as_secs_f32()
+                    ))
+                }
+                _ => return Err(format!("`{name}` ended without finishing its reply with the byte \\377")),
+            }
+        }
+    }
 }
 
 impl Drop for Program {
     fn drop(&mut self) {
-        // Its requests have all been answered.
+        // Its requests have all been answered (or it is being given up on).
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
@@ -286,28 +353,26 @@ impl Scene<'_> {
                 return Err("`Procedural \"RunProgram\"` names no program".to_string());
             };
             let path = self.search("procedural", program, at).unwrap_or_else(|_| PathBuf::from(program));
-            let mut child = Command::new(path)
+            let child = Command::new(path)
                 .args(words)
                 .stdin(Stdio::piped())
                 .stdout(Stdio::piped())
                 .spawn()
                 .map_err(|e| format!("cannot run `{program}`: {}", io_reason(&e)))?;
-            let (Some(stdin), Some(stdout)) = (child.stdin.take(), child.stdout.take()) else {
+            let Some(helper) = Program::start(child) else {
                 return Err(format!("cannot talk to `{program}`"));
             };
-            self.programs
-                .insert(command.to_string(), Program { child, stdin, stdout: BufReader::new(stdout) });
+            self.programs.insert(command.to_string(), helper);
         }
         let Some(p) = self.programs.get_mut(command) else { return Err(format!("cannot talk to `{name}`")) };
-        let sent = writeln!(p.stdin, "{detail} {data}").and_then(|_| p.stdin.flush());
-        let mut rib = Vec::new();
-        let read = sent.and_then(|_| p.stdout.read_until(0o377, &mut rib));
-        if read.is_err() || rib.last() != Some(&0o377) {
+        let reply = match writeln!(p.stdin, "{detail} {data}").and_then(|_| p.stdin.flush()) {
+            Ok(()) => p.reply(&name, REPLY_SILENCE, REPLY_BYTES),
+            Err(_) => Err(format!("`{name}` ended without finishing its reply with the byte \\377")),
+        };
+        if reply.is_err() {
             self.programs.remove(command);
-            return Err(format!("`{name}` ended without finishing its reply with the byte \\377"));
         }
-        rib.pop();
-        Ok(rib)
+        reply
     }
 
     pub(crate) fn stop_programs(&mut self) {
@@ -405,5 +470,53 @@ fn io_reason(e: &std::io::Error) -> String {
         std::io::ErrorKind::NotFound => "no such program".into(),
         std::io::ErrorKind::PermissionDenied => "permission denied".into(),
         _ => e.to_string(),
+    }
+}
+
+#[cfg(all(test, unix))]
+mod tests {
+    use super::*;
+
+    fn helper(script: &str) -> Program {
+        let child = Command::new("/bin/sh")
+            .args(["-c", script])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap();
+        Program::start(child).unwrap()
+    }
+
+    #[test]
+    fn replies_are_split_at_the_byte_0377() {
+        let mut p = helper("printf 'Sphere 1 -1 1 360\\377Disk 0 1 360\\377'");
+        let s = Duration::from_secs(5);
+        assert_eq!(p.reply("h", s, 1 << 20).unwrap(), b"Sphere 1 -1 1 360");
+        assert_eq!(p.reply("h", s, 1 << 20).unwrap(), b"Disk 0 1 360");
+        assert_eq!(
+            p.reply("h", s, 1 << 20),
+            Err("`h` ended without finishing its reply with the byte \\377".into())
+        );
+    }
+
+    #[test]
+    fn a_helper_that_stops_talking_is_given_up_on() {
+        // `cat` echoes the request and then waits for more: it never answers.
+        let mut p = helper("printf 'Sphere'; exec sleep 60");
+        assert_eq!(
+            p.reply("cat", Duration::from_millis(200), 1 << 20),
+            Err("`cat` sent nothing for 0.2 s without finishing its reply with the byte \\377; stopping it"
+                .into())
+        );
+    }
+
+    #[test]
+    fn a_helper_that_talks_without_end_is_stopped() {
+        let mut p = helper("exec yes");
+        assert_eq!(
+            p.reply("yes", Duration::from_secs(5), 1 << 20),
+            Err("`yes` sent more than 1 MB without finishing its reply with the byte \\377; stopping it"
+                .into())
+        );
     }
 }
