@@ -232,7 +232,8 @@ fn objects<'f>(frame: &'f Frame, reporter: &dyn Reporter) -> Vec<Object<'f>> {
 }
 
 /// How a primitive moves (rib.md §10). One with both deformation and
-/// transformation keys is blurred by its deformation only.
+/// transformation keys deforms: each deformation key's shape is placed by
+/// the transformation at that key's time.
 enum Movement {
     Still,
     /// Per transformation key (ascending) its time and the matrix taking a
@@ -352,8 +353,10 @@ fn split(
 }
 
 /// A deforming primitive's surfaces: each one the same surface of its
-/// shape at every deformation key. When the keys do not break into the
-/// same surfaces, the first key alone (with a warning).
+/// shape at every deformation key, placed by the transformation at that
+/// key's time (a moving transform's path between those times is taken
+/// as straight). When the keys do not break into the same surfaces, the
+/// first key alone (with a warning).
 fn deforming_surfaces(
     frame: &Frame,
     object: &Object,
@@ -362,8 +365,14 @@ fn deforming_surfaces(
     let first = object.surfaces(problems)?;
     let p = object.primitive;
     let mut keys: Vec<Vec<Box<dyn Surface>>> = vec![];
-    for (_, geometry) in &p.deformation_keys[1..] {
-        let at_key = Primitive { geometry: geometry.clone(), deformation_keys: vec![], ..p.clone() };
+    for (time, geometry) in &p.deformation_keys[1..] {
+        let at_key = Primitive {
+            geometry: geometry.clone(),
+            object_to_world: p.object_to_world_at(*time),
+            transform_keys: vec![],
+            deformation_keys: vec![],
+            ..p.clone()
+        };
         let key = Object::new(&at_key, frame, object.shading_rate).surfaces(&mut vec![]);
         match key {
             Ok(key) if key.len() == first.len() => keys.push(key),

@@ -187,7 +187,17 @@ fn a_deforming_square_smears_like_its_keys() {
     };
     let mut p = primitive(square(-2.0), Attributes::default(), Matrix::IDENTITY);
     p.deformation_keys = vec![(0.0, square(-2.0)), (1.0, square(0.0))];
-    let image = run(&frame(options, Projection::Orthographic, vec![p], vec![]), 2);
+    // The same smear from half the move by deformation and half by a
+    // moving transform around it: both count.
+    let mut q = primitive(square(-2.0), Attributes::default(), Matrix::IDENTITY);
+    q.deformation_keys = vec![(0.0, square(-2.0)), (1.0, square(-1.0))];
+    q.transform_keys = vec![(0.0, Matrix::IDENTITY), (1.0, Matrix::translate(Vec3::new(1.0, 0.0, 0.0)))];
+    for p in [p, q] {
+        check_square_smear(run(&frame(options.clone(), Projection::Orthographic, vec![p], vec![]), 2));
+    }
+}
+
+fn check_square_smear(image: RenderedImage) {
     let total = alpha_sum(&image);
     assert!((total - 400.0).abs() / 400.0 < 0.005, "{total}");
     let mut err = 0.0;

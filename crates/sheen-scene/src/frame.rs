@@ -687,6 +687,27 @@ pub struct TrimCurves {
     pub sense_outside: bool,
 }
 
+/// The matrix at time `t` of keys (time, matrix) in ascending time:
+/// between two keys linearly, element by element; before the first and
+/// after the last, that key. `None` without keys.
+pub fn matrix_at_time(keys: &[(f32, Matrix)], t: f32) -> Option<Matrix> {
+    let Some(after) = keys.iter().position(|(time, _)| *time >= t) else {
+        return keys.last().map(|k| k.1);
+    };
+    if after == 0 {
+        return Some(keys[0].1);
+    }
+    let ((t0, a), (t1, b)) = (keys[after - 1], keys[after]);
+    let f = (t - t0) / (t1 - t0);
+    let mut out = a;
+    for (row, (ra, rb)) in out.m.iter_mut().zip(a.m.iter().zip(&b.m)) {
+        for (x, (xa, xb)) in row.iter_mut().zip(ra.iter().zip(rb)) {
+            *x = xa + (xb - xa) * f;
+        }
+    }
+    Some(out)
+}
+
 #[derive(Clone, Debug)]
 pub struct Primitive {
     pub geometry: Geometry,
@@ -705,4 +726,11 @@ pub struct Primitive {
     /// The shape at each time key for a deforming primitive (same type and
     /// counts at every key); empty when it does not deform.
     pub deformation_keys: Vec<(f32, Geometry)>,
+}
+
+impl Primitive {
+    /// The object→world matrix at time `t` of the shutter.
+    pub fn object_to_world_at(&self, t: f32) -> Matrix {
+        matrix_at_time(&self.transform_keys, t).unwrap_or(self.object_to_world)
+    }
 }

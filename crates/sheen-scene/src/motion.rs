@@ -274,22 +274,7 @@ impl Scene<'_> {
     /// The CTM at time `t`: between its keys linearly, beyond them the end
     /// keys.
     fn ctm_at(&self, t: f32) -> Matrix {
-        let keys = &self.state.ctm_keys;
-        let Some(after) = keys.iter().position(|(time, _)| *time >= t) else {
-            return keys.last().map_or(self.state.ctm, |k| k.1);
-        };
-        if after == 0 {
-            return keys[0].1;
-        }
-        let ((t0, a), (t1, b)) = (keys[after - 1], keys[after]);
-        let f = (t - t0) / (t1 - t0);
-        let mut out = a;
-        for (row, (ra, rb)) in out.m.iter_mut().zip(a.m.iter().zip(&b.m)) {
-            for (x, (xa, xb)) in row.iter_mut().zip(ra.iter().zip(rb)) {
-                *x = xa + (xb - xa) * f;
-            }
-        }
-        out
+        matrix_at_time(&self.state.ctm_keys, t).unwrap_or(self.state.ctm)
     }
 
     fn add_shape_samples(&mut self, m: Motion, at: Loc) {
