@@ -494,10 +494,26 @@ impl Parser<'_> {
                         None => Item::Error(self.span_from(start)),
                     });
                 }
-                let d = Diagnostic::error("variables cannot be declared outside a shader or function")
+                let mut d = Diagnostic::error("variables cannot be declared outside a shader or function")
                     .at(self.toks[start].span.to(self.tok().span));
-                self.report(start, d);
-                self.sync_statement();
+                // Statements left over from a definition that a stray `}`
+                // ended early: one error, and the rest of them up to their
+                // own `}` are skipped.
+                let close = start.checked_sub(1).map(|i| self.toks[i]).filter(|p| p.kind == Tok::RBrace);
+                match close.filter(|_| self.leftovers_ahead()) {
+                    Some(close) => {
+                        d = d.with_secondary(
+                            close.span,
+                            "this `}` ends the definition above: is it one too many?",
+                        );
+                        self.report(start, d);
+                        self.skip_item();
+                    }
+                    None => {
+                        self.report(start, d);
+                        self.sync_statement();
+                    }
+                }
                 Some(Item::Error(self.span_from(start)))
             }
             _ => {
@@ -534,6 +550,36 @@ impl Parser<'_> {
         ty
     }
 
+    /// Whether the tokens from here are statements left over from a
+    /// definition: a `}` with no `{` comes before the next line that starts
+    /// a definition.
+    fn leftovers_ahead(&self) -> bool {
+        let mut depth = 0usize;
+        for (i, t) in self.toks[self.pos..].iter().enumerate() {
+            match t.kind {
+                Tok::Eof => return false,
+                Tok::LBrace => depth += 1,
+                Tok::RBrace if depth == 0 => return true,
+                Tok::RBrace => depth -= 1,
+                _ if i > 0 && depth == 0 && t.line_start() && self.definition_at(self.pos + i) => {
+                    return false
+                }
+                _ => {}
+            }
+        }
+        false
+    }
+
+    /// Whether the token at `i` starts a line that defines a shader or a
+    /// function: `surface name`, `type name (`, `name (`.
+    fn definition_at(&self, i: usize) -> bool {
+        let (t, next) = (self.toks[i], self.toks.get(i + 1).map_or(Tok::Eof, |n| n.kind));
+        let third = self.toks.get(i + 2).map_or(Tok::Eof, |n| n.kind);
+        (t.kind == Tok::Ident && shader_kind(t.sym).is_some() && next == Tok::Ident)
+            || (t.kind.is_type() && next == Tok::Ident && third == Tok::LParen)
+            || (t.kind == Tok::Ident && next == Tok::LParen)
+    }
+
     /// After a stray token at file scope: skip to what looks like the start
     /// of the next definition (statements left over from a definition that
     /// ended early go too, up to their closing `}`).
@@ -549,15 +595,7 @@ impl Parser<'_> {
                     return;
                 }
                 Tok::RBrace => depth -= 1,
-                k if depth == 0 && t.line_start() => {
-                    let next = self.nth(1).kind;
-                    let definition = (k == Tok::Ident && shader_kind(t.sym).is_some() && next == Tok::Ident)
-                        || (k.is_type() && next == Tok::Ident)
-                        || (k == Tok::Ident && next == Tok::LParen);
-                    if definition {
-                        return;
-                    }
-                }
+                _ if depth == 0 && t.line_start() && self.definition_at(self.pos) => return,
                 _ => {}
             }
             self.bump();
