@@ -4,6 +4,9 @@
 # wall-clock time, the median CPU time (user + system: what a loaded machine
 # changes least) and the largest peak memory. Shaders are compiled from
 # source on every run (the shader cache is off), as the targets require.
+# A fifth scene, `textured`, is `displaced` with its noise surface replaced
+# by `paintedplastic` reading a 1024×1024 mip-mapped texture (made once with
+# `sheen txmake` before the timing): the cost of texture lookups in a frame.
 #
 #   scripts/bench.sh [RUNS]        (SHEEN=path/to/sheen to time another build)
 set -euo pipefail
@@ -20,8 +23,22 @@ sheen=$(realpath "$sheen")
 scenes=$(mktemp -d)
 trap 'rm -rf "$scenes"' EXIT
 python3 "$bench/make_scenes.py" "$scenes" > /dev/null
+python3 - "$scenes/grid.png" <<'PY'
+import struct, sys, zlib
+n = 1024
+rows = b"".join(
+    b"\0" + bytes(v for x in range(n) for v in ((x * 7) & 255, (y * 5) & 255, ((x ^ y) & 64) * 3))
+    for y in range(n))
+chunk = lambda t, d: struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d))
+with open(sys.argv[1], "wb") as f:
+    f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", n, n, 8, 2, 0, 0, 0))
+            + chunk(b"IDAT", zlib.compress(rows, 6)) + chunk(b"IEND", b""))
+PY
+"$sheen" txmake "$scenes/grid.png" "$scenes/grid.tx" > /dev/null
+sed -e 's/Surface "marbleprobe"/Surface "paintedplastic" "texturename" "grid.tx"/' \
+    -e 's/displaced\.tif/textured.tif/' "$scenes/displaced.rib" > "$scenes/textured.rib"
 printf '%-10s %10s %10s %10s   %s\n' scene "median s" "cpu s" "peak MB" "runs (s)"
-for scene in spheres mesh hair displaced; do
+for scene in spheres mesh hair displaced textured; do
     times=()
     cpus=()
     peak=0
