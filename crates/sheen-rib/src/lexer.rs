@@ -405,12 +405,18 @@ impl<'a> Lexer<'a> {
         let mut out: Vec<u8> = Vec::new();
         loop {
             let Some(&b) = self.bytes.get(self.pos) else {
-                self.error(
-                    "this string is not closed before the end of the file".to_string(),
-                    start,
-                    start + 1,
-                    "string starts here",
-                );
+                let message = "this string is not closed before the end of the file";
+                let mut d =
+                    Diagnostic::error(message).at_labelled(self.span(start, start + 1), "string starts here");
+                // A closing quote forgotten: the rest of the file is not one
+                // string. It is taken to end with its line, so what follows
+                // (`WorldEnd` most of all) is read and not reported again.
+                if let Some(nl) = self.bytes[start..].iter().position(|&b| b == b'\n') {
+                    self.pos = start + nl;
+                    d = d
+                        .with_note("it is taken to end with its line, and the file is read on from the next");
+                }
+                self.reporter.report(d);
                 return TokenKind::Bad;
             };
             self.pos += 1;
@@ -614,6 +620,13 @@ mod tests {
         );
         let (t, _) = tokens("\"ends in backslash\\");
         assert_eq!(t, vec![TokenKind::Bad]);
+        // Over several lines: it ends with its own, and the next is read.
+        let (t, d) = tokens("Surface \"matte\nSphere 1\n");
+        assert_eq!(t, vec![word("Surface"), TokenKind::Bad, word("Sphere"), TokenKind::Int(1)]);
+        assert_eq!(
+            d,
+            "error: this string is not closed before the end of the file\n  --> t.rib:1:9\n  |\n1 | Surface \"matte\n  |         ^ string starts here\n  |\n  = it is taken to end with its line, and the file is read on from the next\n\n"
+        );
     }
 
     #[test]
