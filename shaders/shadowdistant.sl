@@ -1,6 +1,7 @@
 /* shadowdistant: distant light whose light is stopped where the shadow map
  * says something lies between it and the surface. samples, width and blur
- * go to shadow(); bias < 0 takes Option "shadow" "bias". */
+ * go to shadow(); bias < 0 takes Attribute "shadow" "bias",
+ * else Option "shadow" "bias". */
 light shadowdistant(float intensity = 1; color lightcolor = 1;
                     point from = point "shader" (0, 0, 0);
                     point to = point "shader" (0, 0, 1);
@@ -8,7 +9,7 @@ light shadowdistant(float intensity = 1; color lightcolor = 1;
                     float bias = -1;)
 {
     uniform float b = bias;
-    if (b < 0)
+    if (b < 0 && attribute("shadow:bias", b) == 0)
         option("shadow:bias", b);
     solar(to - from, 0) {
         Cl = intensity * lightcolor;

@@ -3,7 +3,8 @@
  * surface: shadowname, one map for every direction, or PRMan's six maps
  * rendered from the light along the world axes (sfpx looks along +x, sfnx
  * along -x, ...), each used for the points in its direction. samples,
- * width and blur go to shadow(); bias < 0 takes Option "shadow" "bias". */
+ * width and blur go to shadow(); bias < 0 takes Attribute "shadow" "bias",
+ * else Option "shadow" "bias". */
 light shadowpoint(float intensity = 1; color lightcolor = 1;
                   point from = point "shader" (0, 0, 0);
                   string shadowname = "";
@@ -13,7 +14,7 @@ light shadowpoint(float intensity = 1; color lightcolor = 1;
                   float bias = -1;)
 {
     uniform float b = bias;
-    if (b < 0)
+    if (b < 0 && attribute("shadow:bias", b) == 0)
         option("shadow:bias", b);
 #define SHADOWMAP(name) \
     if (name != "") \

@@ -1,6 +1,7 @@
 /* shadowspot: spotlight whose light is stopped where the shadow map says
  * something lies between it and the surface. samples, width and blur go to
- * shadow(); bias < 0 takes Option "shadow" "bias". */
+ * shadow(); bias < 0 takes Attribute "shadow" "bias",
+ * else Option "shadow" "bias". */
 light shadowspot(float intensity = 1; color lightcolor = 1;
                  point from = point "shader" (0, 0, 0);
                  point to = point "shader" (0, 0, 1);
@@ -12,7 +13,7 @@ light shadowspot(float intensity = 1; color lightcolor = 1;
 {
     uniform vector A = (to - from) / length(to - from);
     uniform float b = bias;
-    if (b < 0)
+    if (b < 0 && attribute("shadow:bias", b) == 0)
         option("shadow:bias", b);
     illuminate(from, A, coneangle) {
         float cosangle = (L . A) / length(L);

@@ -65,6 +65,17 @@ fn shade(
     params: &[(&str, ParamValue)],
     cache: Option<&TextureCache>,
 ) -> Vec<String> {
+    shade_with_attributes(grid, source, params, cache, &[])
+}
+
+/// [`shade`] for a primitive with these attributes (what `attribute()` reads).
+fn shade_with_attributes(
+    grid: &mut Grid,
+    source: &str,
+    params: &[(&str, ParamValue)],
+    cache: Option<&TextureCache>,
+    attributes: &[(String, ParamValue)],
+) -> Vec<String> {
     let map = SourceMap::new();
     let file = map.add("t.sl", source);
     let (prog, diags) = compile(&map, file, &CompileOptions::default());
@@ -76,7 +87,7 @@ fn shade(
         .collect();
     let reporter = CollectingReporter::default();
     let env = ShadingEnv { clipping: (0.1, 100.0), textures: cache, ..ShadingEnv::new(&reporter) };
-    let object = ObjectInfo { name: "t".into(), ..Default::default() };
+    let object = ObjectInfo { name: "t".into(), attributes: attributes.into(), ..Default::default() };
     let binding = ShaderBinding { program: &prog, overrides: &overrides, shader_to_world: Matrix::IDENTITY };
     let shaders = GridShaders { surface: Some(binding), ..Default::default() };
     ShadingContext::new().shade(&env, &object, grid, &shaders);
@@ -260,6 +271,25 @@ fn shadow_gives_the_fraction_hidden_from_the_light() {
         let v = g.get3(Global::Ci, 17 * 3 + i).x;
         let want = if i < 8 { 1.0 } else { 0.0 };
         assert_eq!(v, want, "point {i}");
+    }
+    // An occluder just in front of the grid (depth 4.9 over x < 0): a
+    // bias of 0.2 from `Attribute "shadow" "bias"` lets the light through,
+    // unless the call gives its own.
+    let near = d.join("near.shd");
+    let depth = (0..n * n).map(|k| if (k % n) < n / 2 { 4.9 } else { f32::INFINITY }).collect();
+    DepthMap { width: n, height: n, depth, world_to_camera: Matrix::IDENTITY, world_to_ndc: to_ndc }
+        .write(&near)
+        .unwrap();
+    let attributes = [("shadow:bias".to_string(), ParamValue::Floats(vec![0.2]))];
+    for (source, want) in [
+        ("surface t(string map = \"\") { Ci = shadow(map, P); }", 0.0),
+        ("surface t(string map = \"\") { Ci = shadow(map, P, \"bias\", 0); }", 1.0),
+    ] {
+        let mut g = st_grid(16);
+        let w = shade_with_attributes(&mut g, source, &[("map", name(&near))], Some(&cache), &attributes);
+        assert!(w.is_empty(), "{w:?}");
+        assert_eq!(g.get3(Global::Ci, 17 * 3 + 2).x, want, "{source}");
+        assert_eq!(g.get3(Global::Ci, 17 * 3 + 12).x, 0.0, "{source}");
     }
     // A plain texture is no shadow map: one warning, 0.
     let plain = d.join("plain.tx");

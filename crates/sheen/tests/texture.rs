@@ -290,6 +290,8 @@ fn bias_removes_self_shadowing_acne() {
     let frames = [
         ("none.tif", "\"shadowname\" [\"light.shd\"] \"bias\" [0]"),
         ("biased.tif", "\"shadowname\" [\"light.shd\"] \"bias\" [0.05]"),
+        // The light's bias left at its default: the surface's attribute.
+        ("attribute.tif", "\"shadowname\" [\"light.shd\"]\nAttribute \"shadow\" \"bias\" [0.05]"),
         ("lit.tif", ""),
     ];
     render(&dir, &shadow_scene(geometry, &frames));
@@ -301,6 +303,7 @@ fn bias_removes_self_shadowing_acne() {
             / pixels.len() as f32
     };
     let (acne, clean) = (dark("none.tif"), dark("biased.tif"));
+    assert_eq!(dark("attribute.tif"), 0.0);
     eprintln!(
         "self-shadowed pixels: {:.1}% without bias, {:.1}% with bias 0.05",
         acne * 100.0,

@@ -23,7 +23,7 @@ use crate::regs::{set_matrix, RegFile, F};
 use sheen_diag::Diagnostic;
 use sheen_math::{Matrix, Vec3};
 use sheen_rsl::ir::Reg;
-use sheen_rsl::ValueType;
+use sheen_rsl::{ParamValue, ValueType};
 use sheen_tex::{Filter, Footprint, LookupOptions, Opened, Report, Sampler, TextureCache, TextureKind};
 use std::sync::Arc;
 
@@ -323,8 +323,18 @@ fn shadow(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
     let mut d = rf.take(dst);
     let lanes = rf.lanes(dst);
     let to_world = ex.env.world_to_camera.inverse().unwrap_or(Matrix::IDENTITY);
+    // Without "bias", the primitive's `Attribute "shadow" "bias"`, else
+    // the map's lookup takes `Option "shadow" "bias"`.
+    let attribute_bias: Option<[f32; 1]> =
+        ex.object_attributes.iter().find(|(name, _)| name == "shadow:bias").and_then(|(_, v)| match v {
+            ParamValue::Floats(f) => f.first().map(|&b| [b]),
+            _ => None,
+        });
     {
-        let call = split(rf, args, 0);
+        let mut call = split(rf, args, 0);
+        if call.params.bias.is_none() {
+            call.params.bias = attribute_bias.as_ref().map(|b| F::new(b));
+        }
         let f = filter(ex, &call.params);
         let coords = call.coords;
         if coords.len() == 1 || coords.len() == 4 {
