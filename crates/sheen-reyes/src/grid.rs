@@ -148,7 +148,7 @@ impl ShadedGrid {
         };
         let mut partial: Option<Vec<bool>> = None;
         let mut bound = [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
-        let (mut zmin, mut zmax) = (f32::INFINITY, f32::NEG_INFINITY);
+        let mut zmin = f32::INFINITY;
         let key_positions: Vec<&Vec<[f32; 3]>> = match &motion {
             Some(m) => m.pos.iter().collect(),
             None => vec![&pos],
@@ -170,23 +170,37 @@ impl ShadedGrid {
                 }
                 skip.push(dead);
                 if !dead {
-                    for p in &key_positions {
-                        for k in corners {
+                    for k in corners {
+                        // Over the shutter a vertex stays within the box of
+                        // its keys and its depth between theirs; the hider
+                        // spreads it over its own depth's circle of
+                        // confusion, at most the widest of its keys'. So the
+                        // grid is bound by each vertex's circle, not by the
+                        // widest circle of any depth in the grid.
+                        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+                        let mut coc = [0.0f32; 2];
+                        for p in &key_positions {
                             let [x, y, z] = p[k];
-                            bound = [bound[0].min(x), bound[1].min(y), bound[2].max(x), bound[3].max(y)];
+                            lo = [lo[0].min(x), lo[1].min(y)];
+                            hi = [hi[0].max(x), hi[1].max(y)];
+                            if let Some(lens) = &b.lens {
+                                let [rx, ry] = lens.coc_range(z, z);
+                                coc = [coc[0].max(rx), coc[1].max(ry)];
+                            }
                             zmin = zmin.min(z);
-                            zmax = zmax.max(z);
                         }
+                        bound = [
+                            bound[0].min(lo[0] - coc[0]),
+                            bound[1].min(lo[1] - coc[1]),
+                            bound[2].max(hi[0] + coc[0]),
+                            bound[3].max(hi[1] + coc[1]),
+                        ];
                     }
                 }
             }
         }
         if bound[0] > bound[2] {
             return None;
-        }
-        if let Some(lens) = &b.lens {
-            let [rx, ry] = lens.coc_range(zmin, zmax);
-            bound = [bound[0] - rx, bound[1] - ry, bound[2] + rx, bound[3] + ry];
         }
         let mut aov = vec![];
         if b.aov_floats > 0 {

@@ -5,7 +5,7 @@
 
 use sheen_diag::CollectingReporter;
 use sheen_math::{Matrix, Vec3};
-use sheen_reyes::testing::{frame, primitive, sphere};
+use sheen_reyes::testing::{frame, polygon, primitive, sphere};
 use sheen_reyes::{render, RenderSettings, RenderedImage};
 use sheen_scene::{Attributes, FilterKind, Frame, Options, PixelFilter, Projection, Quantize};
 
@@ -212,4 +212,25 @@ fn check_square_smear(image: RenderedImage) {
     let mae = err / 3200.0;
     eprintln!("deformation smear MAE {mae:.4}");
     assert!(mae < 0.01, "{mae}");
+}
+
+/// A floor strip at y = −1 receding from depth 1.2 to 12, seen through a
+/// lens of radius 0.5 focused far beyond it (64 × 64 pixels, fov 90, 16-pixel
+/// buckets): its near end is badly out of focus and its far end barely. Each
+/// vertex spreads over its own depth's circle of confusion, so a grid reaches
+/// no higher than its piece's lens-grown bound; bounding it by its nearest
+/// depth's (widest) circle everywhere made its far, higher edge seem to reach
+/// a bucket row above the bound, with a false "displaced beyond its
+/// displacement bound" warning on a surface with no displacement at all.
+#[test]
+fn a_receding_defocused_floor_stays_within_its_bound() {
+    let mut options = float_options(64, 64, 2);
+    options.depth_of_field = Some((0.5, 0.5, 1000.0));
+    options.bucket_size = (16, 16);
+    let floor =
+        polygon(&[[-0.5, -1.0, 1.2], [0.5, -1.0, 1.2], [0.5, -1.0, 12.0], [-0.5, -1.0, 12.0]], vec![]);
+    let p = primitive(floor, Attributes { sides: 2, ..Attributes::default() }, Matrix::IDENTITY);
+    // `run` fails on any diagnostic.
+    let image = run(&frame(options, Projection::Perspective { fov: 90.0 }, vec![p], vec![]), 2);
+    assert!(alpha_sum(&image) > 10.0);
 }
