@@ -433,7 +433,13 @@ impl Reader {
     ) -> Option<FileId> {
         match std::fs::read(path) {
             Ok(bytes) => {
-                Some(self.read_top(&path.display().to_string(), Cow::Owned(bytes), map, ri, reporter))
+                // Open, like the archives it reads: one that reads this file
+                // again is a cycle from the first time.
+                let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+                self.open.push(Source::File(key));
+                let file = self.read_top(&path.display().to_string(), Cow::Owned(bytes), map, ri, reporter);
+                self.open.pop();
+                Some(file)
             }
             Err(e) => {
                 reporter.report(Diagnostic::error(format!("cannot read `{}`: {e}", path.display())));

@@ -159,3 +159,27 @@ fn error_handler_ignore_keeps_warnings_quiet_and_abort_stops() {
     assert!(diags
         .starts_with("error: unknown error handler `stop`; expected \"print\", \"abort\" or \"ignore\"\n"));
 }
+
+#[test]
+fn a_file_that_reads_itself_is_a_cycle_the_first_time() {
+    let dir = std::env::temp_dir().join(format!("sheen-rib-self-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("self.rib");
+    std::fs::write(&path, format!("Surface \"top\"\nReadArchive \"{}\"\n", path.display())).unwrap();
+    let map = SourceMap::new();
+    let rep = CollectingReporter::default();
+    let mut rec = Recorder::default();
+    Reader::new().read_file(&path, &map, &mut rec, &rep);
+    let diags: Vec<String> = rep.take().iter().map(|d| render(&map, d)).collect();
+    // Read once, not once more inside itself before the cycle is seen.
+    assert_eq!(rec.surfaces, ["top"]);
+    let key = std::fs::canonicalize(&path).unwrap().display().to_string();
+    assert_eq!(diags.len(), 1, "{diags:?}");
+    assert!(
+        diags[0].starts_with(&format!(
+            "error: reading `{key}` here would read it inside itself (`{key}` → `{key}`); skipping it\n"
+        )),
+        "{diags:?}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
