@@ -76,7 +76,9 @@ impl Scene<'_> {
             let o = &mut self.options.options;
             let one_string = || p.values.string(0).filter(|_| p.values.len() == 1);
             let one_number = || p.values.float(0).filter(|_| p.values.len() == 1);
-            let counts = |v: Option<f32>| v.filter(|v| *v >= 1.0 && *v < 1e9).map(|v| v.round() as u32);
+            let counts = |v: Option<f32>| v.filter(|v| *v >= 1.0).map(|v| v.round() as u32);
+            // The renderer's limit, when a value is above it.
+            let mut too_large = None;
             let problem = match (name, p.name.as_str()) {
                 ("searchpath", kind) => match one_string() {
                     Some(value) => {
@@ -86,14 +88,23 @@ impl Scene<'_> {
                     }
                     None => Some("one string"),
                 },
-                ("limits", "gridsize") => set(&mut o.grid_size, counts(one_number()), "a positive integer"),
-                ("limits", "eyesplits") => set(&mut o.eye_splits, counts(one_number()), "a positive integer"),
+                ("limits", "gridsize") => {
+                    let n = limited(counts(one_number()), MAX_GRID_SIZE, &mut too_large);
+                    set(&mut o.grid_size, n, "a positive integer")
+                }
+                ("limits", "eyesplits") => {
+                    let n = limited(counts(one_number()), MAX_EYE_SPLITS, &mut too_large);
+                    set(&mut o.eye_splits, n, "a positive integer")
+                }
                 ("limits", "texturememory") => {
                     set(&mut o.texture_memory, counts(one_number()), "a positive integer (kilobytes)")
                 }
                 ("limits", "bucketsize") => {
                     let both = match (counts(p.values.float(0)), counts(p.values.float(1)), p.values.len()) {
-                        (Some(x), Some(y), 2) => Some((x, y)),
+                        (Some(x), Some(y), 2) => Some((
+                            limited(Some(x), MAX_BUCKET_SIZE, &mut too_large).unwrap_or(x),
+                            limited(Some(y), MAX_BUCKET_SIZE, &mut too_large).unwrap_or(y),
+                        )),
                         _ => None,
                     };
                     set(&mut o.bucket_size, both, "two positive integers")
@@ -126,6 +137,10 @@ impl Scene<'_> {
             };
             if let Some(needs) = problem {
                 self.error(format!("`{name}` `{}` needs {needs}", p.name), p.value_span);
+            }
+            if let Some(most) = too_large {
+                let message = format!("`{name}` `{}` is limited to {most}; using {most}", p.name);
+                self.warn(message, p.value_span);
             }
         }
     }
@@ -292,9 +307,12 @@ impl Scene<'_> {
         if !self.option_allowed("PixelSamples", at) || self.refused_in_motion("PixelSamples", at) {
             return;
         }
-        const MAX: f32 = 256.0;
+        const MAX: f32 = MAX_PIXEL_SAMPLES as f32;
         if x > MAX || y > MAX {
-            self.warn(format!("`PixelSamples` is limited to {MAX} in each direction"), at.request);
+            self.warn(
+                format!("`PixelSamples` is limited to {MAX} in each direction; using at most {MAX}"),
+                at.request,
+            );
         }
         let samples = |v: f32| v.round().clamp(1.0, MAX) as u32;
         self.options.options.pixel_samples = (samples(x), samples(y));
@@ -304,12 +322,19 @@ impl Scene<'_> {
         if !self.option_allowed("PixelFilter", at) || self.refused_in_motion("PixelFilter", at) {
             return;
         }
-        const NAMES: [(&str, FilterKind); 5] = [
+        // The spec's five, then the PRMan/Aqsis extensions (rib.md §3.3, §4).
+        const NAMES: [(&str, FilterKind); 11] = [
             ("box", FilterKind::Box),
             ("triangle", FilterKind::Triangle),
             ("catmull-rom", FilterKind::CatmullRom),
             ("gaussian", FilterKind::Gaussian),
             ("sinc", FilterKind::Sinc),
+            ("mitchell", FilterKind::Mitchell),
+            ("disk", FilterKind::Disk),
+            ("bessel", FilterKind::Bessel),
+            ("separable-catmull-rom", FilterKind::SeparableCatmullRom),
+            ("blackman-harris", FilterKind::BlackmanHarris),
+            ("lanczos", FilterKind::Lanczos),
         ];
         if !(xwidth > 0.0 && xwidth <= 32.0 && ywidth > 0.0 && ywidth <= 32.0) {
             self.error("`PixelFilter` widths must be more than 0 and at most 32 pixels", at.arg(1));
@@ -354,6 +379,10 @@ impl Scene<'_> {
         };
         if min > max {
             self.error(format!("`Quantize` min ({min}) is above max ({max})"), at.arg(2));
+            return;
+        }
+        if one < 0 {
+            self.error(format!("`Quantize` one must not be negative, not {one}"), at.arg(1));
             return;
         }
         *target = Quantize { one: one as f32, min: min as f32, max: max as f32, dither: dither.max(0.0) };
@@ -490,6 +519,16 @@ impl Scene<'_> {
 }
 
 /// Stores `value` in `slot`; without a value, what was needed.
+/// `value` no larger than `most`; `too_large` says when it was cut down.
+fn limited(value: Option<u32>, most: u32, too_large: &mut Option<u32>) -> Option<u32> {
+    value.map(|v| {
+        if v > most {
+            *too_large = Some(most);
+        }
+        v.min(most)
+    })
+}
+
 fn set<T>(slot: &mut T, value: Option<T>, needs: &'static str) -> Option<&'static str> {
     match value {
         Some(v) => {

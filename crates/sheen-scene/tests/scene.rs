@@ -71,6 +71,24 @@ fn unknown_pixel_filter_warns_and_uses_gaussian() {
 }
 
 #[test]
+fn the_prman_and_aqsis_pixel_filters_are_known() {
+    // An Aqsis regression scene asks for "mitchell"; each of these names was
+    // once refused with "unknown pixel filter" and rendered with a gaussian.
+    for (name, kind) in [
+        ("mitchell", FilterKind::Mitchell),
+        ("disk", FilterKind::Disk),
+        ("bessel", FilterKind::Bessel),
+        ("separable-catmull-rom", FilterKind::SeparableCatmullRom),
+        ("blackman-harris", FilterKind::BlackmanHarris),
+        ("lanczos", FilterKind::Lanczos),
+    ] {
+        let (frames, diags) = run(&format!("PixelFilter \"{name}\" 4 3 WorldBegin WorldEnd"));
+        assert_eq!(diags, "", "{name}");
+        assert_eq!(frames[0].options.filter, PixelFilter { kind, xwidth: 4.0, ywidth: 3.0 }, "{name}");
+    }
+}
+
+#[test]
 fn display_with_plus_adds_and_without_replaces() {
     let f = frame(
         "Display \"a.tif\" \"tiff\" \"rgb\" Display \"+b.png\" \"png\" \"rgba\" \"quantize\" [0 255 0 255]\n\
