@@ -8,18 +8,14 @@ use crate::hider::{DepthFilter, Lens, SampleSettings};
 use crate::imaging::Imaging;
 use sheen_diag::{Diagnostic, Reporter};
 use sheen_math::Vec3;
-use sheen_scene::{Options, Quantize, MIN_SHADING_RATE};
+// The scene keeps RIB within these limits (with a warning at the request);
+// they are checked again here for options made by other means.
+use sheen_scene::{
+    Options, Quantize, MAX_BUCKET_SIZE, MAX_EYE_SPLITS, MAX_GRID_SIZE, MAX_PIXEL_SAMPLES, MIN_SHADING_RATE,
+};
 
 /// Most pixels one render holds (8192 × 8192).
 const MAX_PIXELS: u64 = 1 << 26;
-/// Most samples per pixel along each axis.
-const MAX_PIXEL_SAMPLES: u32 = 32;
-/// Largest bucket side, in pixels.
-const MAX_BUCKET_SIZE: u32 = 256;
-/// Largest grid, in micropolygons.
-const MAX_GRID_SIZE: u32 = 1 << 14;
-/// Most eye splits of one piece.
-const MAX_EYE_SPLITS: u32 = 32;
 
 pub(crate) struct FrameSetup {
     pub camera: Camera,

@@ -274,6 +274,15 @@ pub enum ShadingInterpolation {
 /// grids without end.
 pub const MIN_SHADING_RATE: f32 = 1.0 / 64.0;
 
+/// Most samples per pixel along each axis (`PixelSamples`).
+pub const MAX_PIXEL_SAMPLES: u32 = 32;
+/// Largest bucket side, in pixels (`Option "limits" "bucketsize"`).
+pub const MAX_BUCKET_SIZE: u32 = 256;
+/// Largest grid, in micropolygons (`Option "limits" "gridsize"`).
+pub const MAX_GRID_SIZE: u32 = 1 << 14;
+/// Most eye splits of one piece (`Option "limits" "eyesplits"`).
+pub const MAX_EYE_SPLITS: u32 = 32;
+
 /// The attributes a primitive was declared under (rib.md §7 defaults).
 #[derive(Clone, Debug)]
 pub struct Attributes {

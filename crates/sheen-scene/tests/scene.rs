@@ -517,3 +517,31 @@ fn bad_values_are_reported_and_ignored() {
         ]
     );
 }
+
+#[test]
+fn options_beyond_the_renderers_limits_are_cut_down_where_they_are_given() {
+    // Each warned about once, at its place in the file; the renderer then
+    // has nothing more to say (it used to warn again, with no place).
+    let (frames, diags) =
+        run("PixelSamples 1e5 2\nOption \"limits\" \"bucketsize\" [100000 16] \"eyesplits\" [1e9] \
+         \"gridsize\" [4294967296]\nQuantize \"rgba\" -1 0 255 0.5\nWorldBegin WorldEnd");
+    let o = &frames[0].options;
+    assert_eq!(o.pixel_samples, (MAX_PIXEL_SAMPLES, 2));
+    assert_eq!(
+        (o.bucket_size, o.eye_splits, o.grid_size),
+        ((MAX_BUCKET_SIZE, 16), MAX_EYE_SPLITS, MAX_GRID_SIZE)
+    );
+    assert_eq!(o.quantize.one, 255.0);
+    assert_eq!(
+        diags,
+        "warning: `PixelSamples` is limited to 32 in each direction; using at most 32\n  --> t.rib:1:1\n  |\n\
+         1 | PixelSamples 1e5 2\n  | ^^^^^^^^^^^^\n\n\
+         warning: `limits` `bucketsize` is limited to 256; using 256\n  --> t.rib:2:30\n  |\n\
+         2 | Option \"limits\" \"bucketsize\" [100000 16] \"eyesplits\" [1e9] \"gridsize\" [4294967296]\n  |                              ^^^^^^^^^^^\n\n\
+         warning: `limits` `eyesplits` is limited to 32; using 32\n  --> t.rib:2:54\n  |\n\
+         2 | Option \"limits\" \"bucketsize\" [100000 16] \"eyesplits\" [1e9] \"gridsize\" [4294967296]\n  |                                                      ^^^^^\n\n\
+         warning: `limits` `gridsize` is limited to 16384; using 16384\n  --> t.rib:2:71\n  |\n\
+         2 | Option \"limits\" \"bucketsize\" [100000 16] \"eyesplits\" [1e9] \"gridsize\" [4294967296]\n  |                                                                       ^^^^^^^^^^^^\n\n\
+         error: `Quantize` one must not be negative, not -1\n  --> t.rib:3:17\n  |\n3 | Quantize \"rgba\" -1 0 255 0.5\n  |                 ^^\n\n"
+    );
+}
