@@ -138,6 +138,9 @@ pub enum ArraySize {
     /// `name[]` — length from the initialiser (or, for function
     /// parameters, from the argument).
     Open(Span),
+    /// A size that is not a whole number (already reported): the name is
+    /// still an array, so its uses are not reported again.
+    Bad(Span),
 }
 
 /// An initialiser: `= expr` or `= { e1, e2, … }`.

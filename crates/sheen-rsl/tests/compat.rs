@@ -352,3 +352,22 @@ fn a_shader_may_assign_to_a_parameter_that_is_not_output() {
     assert!(w[0].starts_with("`lit` is a shader parameter that is not `output`"), "{w:?}");
     assert!(w[1].starts_with("`level` is a shader parameter that is not `output`"), "{w:?}");
 }
+
+#[test]
+fn an_array_size_may_be_a_constant_expression() {
+    // RibTools' compiler tests declare `float rgbcol[(1+1+1)]`; a macro
+    // such as `#define NSAMP (2*4)` gives the same. The size is folded.
+    clean(
+        r#"
+        #define NSAMP (2*4)
+        surface sums(float rgbcol[(1+1+1)] = {0.5, 0.5, 0.5})
+        {
+            float w[NSAMP];
+            uniform float i;
+            for (i = 0; i < NSAMP; i += 1)
+                w[i] = i / NSAMP;
+            Ci = color(rgbcol[0] + w[7], rgbcol[0+1], rgbcol[2]);
+        }
+        "#,
+    );
+}

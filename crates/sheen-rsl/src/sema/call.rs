@@ -480,7 +480,7 @@ fn quiet_formal_type(p: &ast::Formal) -> Ty {
     match &p.array {
         None => Ty::Val(base),
         Some(ast::ArraySize::Fixed(n, _)) => Ty::Array(base, *n),
-        Some(ast::ArraySize::Open(_)) => Ty::Array(base, 0),
+        Some(ast::ArraySize::Open(_) | ast::ArraySize::Bad(_)) => Ty::Array(base, 0),
     }
 }
 

@@ -479,7 +479,7 @@ impl<'a> Lower<'a> {
         match &p.array {
             None => Ty::Val(base),
             Some(ast::ArraySize::Fixed(n, _)) => Ty::Array(base, *n),
-            Some(ast::ArraySize::Open(_)) => match &p.default {
+            Some(ast::ArraySize::Open(_) | ast::ArraySize::Bad(_)) => match &p.default {
                 Some(ast::Init::List(items, _)) => Ty::Array(base, items.len() as u32),
                 _ => Ty::Array(base, 0),
             },

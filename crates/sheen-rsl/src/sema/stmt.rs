@@ -60,6 +60,7 @@ impl<'a> Lower<'a> {
             _ if ty.ty == ast::BaseType::Error => Ty::Error,
             None => Ty::Val(base),
             Some(ast::ArraySize::Fixed(n, _)) => Ty::Array(base, *n),
+            Some(ast::ArraySize::Bad(_)) => Ty::Error,
             Some(ast::ArraySize::Open(span)) => match &d.init {
                 Some(ast::Init::List(items, _)) => Ty::Array(base, items.len() as u32),
                 _ => {

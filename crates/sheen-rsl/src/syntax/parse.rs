@@ -791,24 +791,36 @@ impl Parser<'_> {
             } else {
                 let n = self.array_size();
                 self.close(open, Tok::RBracket, "after the array size");
-                array = n.map(|n| ArraySize::Fixed(n, self.span_from(open)));
+                let span = self.span_from(open);
+                array = Some(n.map_or(ArraySize::Bad(span), |n| ArraySize::Fixed(n, span)));
             }
         }
         let init = if self.eat(Tok::Assign) { Some(self.init(allow_split)) } else { None };
         Some(Declarator { name, array, init, span: self.span_from(start) })
     }
 
+    /// The size in `name[size]`: a whole number, or a constant expression
+    /// of numbers such as `(1+1+1)` or `2*4` (what a macro often expands
+    /// to), folded here.
     fn array_size(&mut self) -> Option<u32> {
         let t = *self.tok();
-        let n = if t.kind == Tok::Number { number_value(self.text(&t)) } else { -1.0 };
-        if n >= 1.0 && n.fract() == 0.0 && n <= u32::MAX as f64 {
-            self.bump();
+        let start = self.pos;
+        let e = self.expr();
+        let value = constant_number(&e);
+        if let Some(n) = value.filter(|n| *n >= 1.0 && n.fract() == 0.0 && *n <= u32::MAX as f64) {
             return Some(n as u32);
         }
-        self.error_here(format!(
-            "the size of an array must be a whole number such as `3`, not {}",
-            self.describe(&t)
-        ));
+        if !matches!(e.kind, ExprKind::Error) {
+            let what = match value {
+                Some(n) => format!("`{n}`"),
+                _ => self.describe(&t),
+            };
+            let d = Diagnostic::error(format!(
+                "the size of an array must be a whole number such as `3`, not {what}"
+            ))
+            .at(e.span);
+            self.report(start, d);
+        }
         while !matches!(self.kind(), Tok::RBracket | Tok::Semi | Tok::Eof) {
             self.bump();
         }
@@ -1587,6 +1599,27 @@ impl Parser<'_> {
 
 /// The value of a number token: C float forms with an optional `f`/`l`
 /// suffix, or a hex integer.
+/// The value of an expression made only of numbers, parentheses and
+/// `+ - * /` (an array size such as `(1+1+1)`), or None.
+fn constant_number(e: &Expr) -> Option<f64> {
+    match &e.kind {
+        ExprKind::Number(n) => Some(*n),
+        ExprKind::Unary { op: UnaryOp::Neg, operand } => constant_number(operand).map(|n| -n),
+        ExprKind::Unary { op: UnaryOp::Plus, operand } => constant_number(operand),
+        ExprKind::Binary { op, lhs, rhs } => {
+            let (a, b) = (constant_number(lhs)?, constant_number(rhs)?);
+            match op {
+                BinaryOp::Add => Some(a + b),
+                BinaryOp::Sub => Some(a - b),
+                BinaryOp::Mul => Some(a * b),
+                BinaryOp::Div if b != 0.0 => Some(a / b),
+                _ => None,
+            }
+        }
+        _ => None,
+    }
+}
+
 fn number_value(text: &str) -> f64 {
     if let Some(hex) = text.strip_prefix("0x").or_else(|| text.strip_prefix("0X")) {
         return u64::from_str_radix(hex, 16).map(|v| v as f64).unwrap_or(f64::INFINITY);
