@@ -9,6 +9,7 @@
 //! [`TokenKind::Bad`] so the parser drops the request without another word.
 
 use crate::params::Values;
+use crate::requests::REQUESTS;
 use sheen_diag::{Diagnostic, FileId, Reporter, Span};
 use std::collections::HashMap;
 
@@ -423,6 +424,21 @@ impl<'a> Lexer<'a> {
             match b {
                 b'"' => break,
                 b'\\' => self.escape(&mut out),
+                // A string may hold a line break, but one that runs on into
+                // a line starting with a request has lost its closing quote:
+                // it ends with its line, and the requests after it are read
+                // as written rather than each inside out.
+                b'\n' if self.request_starts(self.pos).is_some() => {
+                    let next = self.request_starts(self.pos).unwrap_or_default();
+                    let d = Diagnostic::error("this string is not closed on its line")
+                        .at_labelled(self.span(start, start + 1), "string starts here")
+                        .with_note(format!(
+                            "the next line starts with `{next}`, so the string is taken to end with its line"
+                        ));
+                    self.reporter.report(d);
+                    self.pos -= 1;
+                    return TokenKind::Bad;
+                }
                 _ => out.push(b),
             }
         }
@@ -430,6 +446,17 @@ impl<'a> Lexer<'a> {
             Ok(s) => s,
             Err(e) => String::from_utf8_lossy(e.as_bytes()).into_owned(),
         })
+    }
+
+    /// The request named by the first word at or after `at` (past blank
+    /// space), if it is one.
+    fn request_starts(&self, at: usize) -> Option<&'static str> {
+        let rest = &self.bytes[at.min(self.bytes.len())..];
+        let from = rest.iter().position(|b| !b.is_ascii_whitespace())?;
+        let word = &rest[from..];
+        let len = word.iter().position(|b| !b.is_ascii_alphanumeric()).unwrap_or(word.len());
+        let word = std::str::from_utf8(&word[..len]).ok()?;
+        REQUESTS.iter().map(|d| d.name).find(|&name| name == word)
     }
 
     /// The escape after a backslash (already consumed).
@@ -620,9 +647,38 @@ mod tests {
         );
         let (t, _) = tokens("\"ends in backslash\\");
         assert_eq!(t, vec![TokenKind::Bad]);
+        // A line break in a string is kept, unless the next line starts
+        // with a request: then the quote was lost.
+        let (t, d) = tokens("Option \"user\" \"string s\" \"two\nlines\" Sides 1\n");
+        assert_eq!(t[3], TokenKind::Str("two\nlines".into()));
+        assert_eq!(d, "");
+        let (t, d) = tokens("Surface \"matte\nSides 1 \"x\"\n");
+        assert_eq!(
+            t,
+            vec![
+                word("Surface"),
+                TokenKind::Bad,
+                word("Sides"),
+                TokenKind::Int(1),
+                TokenKind::Str("x".into())
+            ]
+        );
+        assert_eq!(
+            d,
+            "error: this string is not closed on its line\n  --> t.rib:1:9\n  |\n1 | Surface \"matte\n  |         ^ string starts here\n  |\n  = the next line starts with `Sides`, so the string is taken to end with its line\n\n"
+        );
         // Over several lines: it ends with its own, and the next is read.
-        let (t, d) = tokens("Surface \"matte\nSphere 1\n");
-        assert_eq!(t, vec![word("Surface"), TokenKind::Bad, word("Sphere"), TokenKind::Int(1)]);
+        let (t, d) = tokens("Surface \"matte\n[1]\n");
+        assert_eq!(
+            t,
+            vec![
+                word("Surface"),
+                TokenKind::Bad,
+                TokenKind::ArrayOpen,
+                TokenKind::Int(1),
+                TokenKind::ArrayClose
+            ]
+        );
         assert_eq!(
             d,
             "error: this string is not closed before the end of the file\n  --> t.rib:1:9\n  |\n1 | Surface \"matte\n  |         ^ string starts here\n  |\n  = it is taken to end with its line, and the file is read on from the next\n\n"
