@@ -371,3 +371,28 @@ fn an_array_size_may_be_a_constant_expression() {
         "#,
     );
 }
+
+#[test]
+fn a_light_may_set_its_own_l_and_n() {
+    // K-3D's ambientlight sets `L = 0` with no `illuminate`; its arealight
+    // normalises the light's own `N` first. Aqsis lets a light write both.
+    clean(
+        r#"
+        light flat_ambient(float intensity = 1; color lightcolor = 1)
+        {
+            Cl = intensity * lightcolor;
+            L = 0;
+        }
+        "#,
+    );
+    clean(
+        r#"
+        light panel(float intensity = 1; color lightcolor = 1)
+        {
+            N = normalize(N);
+            illuminate(P, N, PI / 2)
+                Cl = intensity * lightcolor * (N . normalize(L)) / (L . L);
+        }
+        "#,
+    );
+}

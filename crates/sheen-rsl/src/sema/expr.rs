@@ -164,7 +164,11 @@ impl<'a> Lower<'a> {
             // which PRMan's own shaders scale (`Cl *= 1 - nonspec`).
             _ if self.in_illuminance > 0 && matches!(g, L | Cl | Ol) => true,
             Some(ShaderKind::Surface) => matches!(g, Ci | Oi | N | P | Cs | Os | s | t),
-            Some(ShaderKind::Light) => matches!(g, Cl | Ol) || (g == L && self.in_illuminate > 0),
+            // Aqsis's table of globals lets a light also set `L` outside
+            // `illuminate`/`solar` (K-3D's ambientlight says `L = 0`) and
+            // its own `N` (`N = normalize(N)` before `illuminate(P, N, …)`);
+            // both are the light's own copies, so nothing else changes.
+            Some(ShaderKind::Light) => matches!(g, Cl | Ol | L | N),
             Some(ShaderKind::Displacement) => matches!(g, P | N),
             Some(ShaderKind::Volume) => matches!(g, Ci | Oi),
             Some(ShaderKind::Imager) => matches!(g, Ci | Oi | alpha),
@@ -713,8 +717,7 @@ impl<'a> Lower<'a> {
             ),
             VarKind::Global(g) if !self.global_writable(g) => {
                 let kind = self.kind.map(|k| k.with_article()).unwrap_or("this");
-                let extra = if g == GlobalVar::L { " (except inside `illuminate` or `solar`)" } else { "" };
-                self.error(span, format!("`{name}` cannot be assigned to in {kind} shader{extra}"));
+                self.error(span, format!("`{name}` cannot be assigned to in {kind} shader"));
             }
             _ => {}
         }
