@@ -62,6 +62,11 @@ pub(crate) fn compile_preprocessed(
     pp: &syntax::Preprocessed,
     mut diags: Diagnostics,
 ) -> (Option<Arc<ShaderProgram>>, Diagnostics) {
+    // What a missing header declares would be reported at every use (one
+    // forgotten `-I` gave 14 errors); like a C compiler, stop here.
+    if pp.missing_include {
+        return (None, diags);
+    }
     let ast = syntax::parse_preprocessed(map, pp, &mut diags);
     let (program, mut checked) = sema::compile_file(map, &ast, pp.included_from.keys().copied().collect());
     syntax::add_include_notes(map, pp, &mut checked.list);

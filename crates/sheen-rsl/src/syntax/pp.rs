@@ -66,6 +66,8 @@ pub(crate) struct Preprocessed {
     pub expansions: Vec<Expansion>,
     /// For every included file, the `#include` that first brought it in.
     pub included_from: HashMap<FileId, Span>,
+    /// An `#include` named a file that could not be found (reported).
+    pub missing_include: bool,
 }
 
 pub(crate) fn preprocess(
@@ -94,6 +96,7 @@ pub(crate) fn preprocess(
         quiet_next: false,
         loaded: HashMap::new(),
         included_from: HashMap::new(),
+        missing_include: false,
     };
     let Some(root_file) = map.get(root) else {
         return pp.finish(Span::new(root, 0, 0));
@@ -210,6 +213,7 @@ struct Pp<'a> {
     quiet_next: bool,
     loaded: HashMap<PathBuf, FileId>,
     included_from: HashMap<FileId, Span>,
+    missing_include: bool,
 }
 
 impl Pp<'_> {
@@ -241,6 +245,7 @@ impl Pp<'_> {
             interner: self.interner,
             expansions: self.expansions,
             included_from: self.included_from,
+            missing_include: self.missing_include,
         }
     }
 
@@ -996,6 +1001,7 @@ impl Pp<'_> {
             let mut seen = std::collections::HashSet::new();
             shown.retain(|d| seen.insert(d.clone()));
             shown.push("Sheen's standard headers".to_string());
+            self.missing_include = true;
             self.error(
                 Diagnostic::error(format!("cannot find the include file `{name}`"))
                     .at_labelled(name_span, "not found")
