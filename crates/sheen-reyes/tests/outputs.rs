@@ -9,7 +9,7 @@ use sheen_diag::{CollectingReporter, Diagnostic, SourceMap};
 use sheen_math::{Color, Matrix, Vec3};
 use sheen_reyes::testing::{pixel_centre, polygon, primitive, sphere_frame, var};
 use sheen_reyes::{render, RenderOutput, RenderSettings, RenderedImage};
-use sheen_rsl::{CompileOptions, ValueType};
+use sheen_rsl::{CompileOptions, ParamOverride, ParamValue, ValueType};
 use sheen_scene::{Attributes, Display, Frame, Quantize, ShaderInstance, ShadingInterpolation, VarClass};
 use std::sync::Arc;
 
@@ -262,4 +262,37 @@ fn the_background_imager_fills_what_the_image_does_not_cover() {
         }
     }
     assert!(rim > 100, "the rim has partly covered pixels: {rim}");
+}
+
+#[test]
+fn the_background_imager_lays_the_image_over_a_partly_covering_background() {
+    let mut f = sphere_frame(Attributes::default(), vec![]);
+    f.options.quantize = Quantize { one: 0.0, min: 0.0, max: 0.0, dither: 0.0 };
+    let (plain, _) = run(&f);
+    let mut background = (*shader(include_str!("../../../shaders/background.sl"))).clone();
+    let index = |name: &str| background.program.params.iter().position(|p| p.name == name).unwrap();
+    let (colour, coverage) = (index("background"), index("bgalpha"));
+    for bgalpha in [0.0f32, 0.5] {
+        background.overrides = vec![
+            ParamOverride { index: colour, value: ParamValue::Floats(vec![0.25, 0.5, 1.0]) },
+            ParamOverride { index: coverage, value: ParamValue::Floats(vec![bgalpha]) },
+        ];
+        f.options.imager = Some(Arc::new(background.clone()));
+        let (imaged, diags) = run(&f);
+        assert!(diags.is_empty(), "{:?}", messages(&diags));
+        let (plain, imaged) = (&plain.images[0], &imaged.images[0]);
+        for y in 0..plain.height {
+            for x in 0..plain.width {
+                // The image over a background of colour C and coverage b:
+                // Ci += (1 − alpha)·b·C, alpha += (1 − alpha)·b.
+                let a = plain.value(x, y, 3);
+                for (c, bg) in [(0, 0.25), (1, 0.5), (2, 1.0)] {
+                    let want = plain.value(x, y, c) + (1.0 - a) * bgalpha * bg;
+                    assert!((imaged.value(x, y, c) - want).abs() < 1e-6, "{bgalpha}: ({x}, {y}) channel {c}");
+                }
+                let want = a + (1.0 - a) * bgalpha;
+                assert!((imaged.value(x, y, 3) - want).abs() < 1e-6, "{bgalpha}: ({x}, {y}) alpha");
+            }
+        }
+    }
 }

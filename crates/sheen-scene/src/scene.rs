@@ -8,7 +8,7 @@ use crate::frame::*;
 use crate::include::Program;
 use crate::motion::Motion;
 use crate::primvars::{prim_vars, ClassCounts};
-use crate::shaders::{bind, LoadError, ShaderLoader};
+use crate::shaders::{bind, prman_background_params, LoadError, ShaderLoader};
 use sheen_diag::{Diagnostic, Reporter, Severity, SourceMap, Span};
 use sheen_math::Matrix;
 use sheen_rib::{
@@ -477,6 +477,8 @@ impl<'a> Scene<'a> {
             );
             return None;
         }
+        let renamed = prman_background_params(&program, params);
+        let params = renamed.as_ref().unwrap_or(params);
         let overrides = bind(&program, params, &self.reporter);
         if self.checking {
             self.check_texture_params(&program, params);

@@ -4,6 +4,7 @@
 use crate::stdlib::{standard_shader, STANDARD_SHADERS};
 use sheen_diag::{Diagnostic, Reporter, SourceMap};
 use sheen_rib::{closest_name, DeclSource, DeclType, ParamList, Values};
+use sheen_rsl::ast::ShaderKind;
 use sheen_rsl::{CompileOptions, ParamOverride, ParamValue, ShaderCache, ShaderProgram, ValueType};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -296,6 +297,37 @@ pub(crate) fn user_value(p: &sheen_rib::Param) -> Result<ParamValue, String> {
         }
     }
     Ok(param_value(&p.values))
+}
+
+/// PRMan's built-in `background` imager takes `"color color"` and
+/// `"float alpha"`; RSL cannot name a parameter `color`, so the standard
+/// shader calls them `background` and `bgalpha`. `params` with those two
+/// renamed when `program` is such a shader (it has the new names and not
+/// the old), else `None`.
+pub(crate) fn prman_background_params(program: &ShaderProgram, params: &ParamList) -> Option<ParamList> {
+    const ALIASES: [(&str, &str); 2] = [("color", "background"), ("alpha", "bgalpha")];
+    let renames = |p: &sheen_rib::Param| {
+        ALIASES
+            .iter()
+            .find(|(from, to)| {
+                p.name == *from && program.param(from).is_none() && program.param(to).is_some()
+            })
+            .map(|(_, to)| *to)
+    };
+    if program.kind != ShaderKind::Imager
+        || program.name != "background"
+        || !params.iter().any(|p| renames(p).is_some())
+    {
+        return None;
+    }
+    let list = params
+        .iter()
+        .map(|p| match renames(p) {
+            Some(to) => sheen_rib::Param { name: to.to_string(), ..p.clone() },
+            None => p.clone(),
+        })
+        .collect();
+    Some(ParamList { list })
 }
 
 /// The request's parameter values for `program`'s parameters. Unknown names

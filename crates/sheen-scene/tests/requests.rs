@@ -207,6 +207,25 @@ fn named_options() {
 }
 
 #[test]
+fn the_background_imager_takes_prmans_color_and_alpha() {
+    // RenderMan for Maya writes PRMan's parameter names; RSL cannot call a
+    // parameter `color`, so they bind to `background` and `bgalpha`.
+    let (frames, diags) =
+        run("Imager \"background\" \"color color\" [0.25 0.5 1] \"float alpha\" [0] WorldBegin WorldEnd");
+    assert_eq!(diags, "");
+    let imager = frames[0].options.imager.clone().unwrap();
+    let bound: Vec<(&str, &ParamValue)> =
+        imager.overrides.iter().map(|o| (imager.program.params[o.index].name.as_str(), &o.value)).collect();
+    assert_eq!(
+        bound,
+        [
+            ("background", &ParamValue::Floats(vec![0.25, 0.5, 1.0])),
+            ("bgalpha", &ParamValue::Floats(vec![0.0]))
+        ]
+    );
+}
+
+#[test]
 fn camera_and_display_options() {
     let o = options(
         "Shutter 0.25 0.75 DepthOfField 8 0.1 5 RelativeDetail 0.5 Quantize \"z\" 65535 0 65535 0\n\

@@ -62,7 +62,7 @@ impl Default for TestLoader {
                 program(Light, "ambientlight", &[("intensity", F), ("lightcolor", C)]),
                 program(Displacement, "bumpy", &[("Km", F)]),
                 program(Volume, "fog", &[("distance", F)]),
-                program(Imager, "background", &[("background", C)]),
+                program(Imager, "background", &[("background", C), ("bgalpha", F)]),
             ],
             loads: vec![],
         }
