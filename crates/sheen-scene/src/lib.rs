@@ -37,6 +37,6 @@ mod transforms;
 pub use frame::*;
 pub use scene::{FrameSink, Resources, Scene};
 pub use shaders::{
-    expand_search_path, expand_variables, split_search_path, FileShaderLoader, LoadError, ShaderLoader,
-    ShaderSource,
+    expand_search_path, expand_search_path_with, expand_variables, split_search_path, FileShaderLoader,
+    LoadError, ShaderLoader, ShaderSource,
 };

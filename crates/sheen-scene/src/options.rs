@@ -3,11 +3,12 @@
 
 use crate::frame::*;
 use crate::scene::{BlockKind, Scene, World};
-use crate::shaders::expand_search_path;
+use crate::shaders::expand_search_path_with;
 use crate::shaders::user_value;
 use sheen_diag::{Diagnostic, Reporter};
 use sheen_math::{Color, Matrix, Vec3};
 use sheen_rib::{closest_name, Loc, ParamList};
+use sheen_rsl::ParamValue;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -82,7 +83,18 @@ impl Scene<'_> {
             let problem = match (name, p.name.as_str()) {
                 ("searchpath", kind) => match one_string() {
                     Some(value) => {
-                        let expanded = expand_search_path(value, o.search_paths.get(kind));
+                        // `${NAME}` is an `Option "user"` string first (so
+                        // RenderMan for Maya passes `${RMSPROJ}`), else the
+                        // environment variable.
+                        let user = &o.user;
+                        let lookup = |name: &str| {
+                            let key = format!("user:{name}");
+                            match user.iter().find(|(k, _)| *k == key) {
+                                Some((_, ParamValue::Strings(v))) if v.len() == 1 => Some(v[0].clone()),
+                                _ => std::env::var(name).ok(),
+                            }
+                        };
+                        let expanded = expand_search_path_with(value, o.search_paths.get(kind), lookup);
                         o.search_paths.set(kind, expanded);
                         None
                     }

@@ -61,7 +61,16 @@ pub fn split_search_path(path: &str) -> Vec<String> {
 /// A new search-path value: environment variables expanded (see
 /// [`expand_variables`]), then each `&` replaced by the previous value.
 pub fn expand_search_path(value: &str, previous: &str) -> String {
-    let value = expand_variables(value, |name| std::env::var(name).ok());
+    expand_search_path_with(value, previous, |name| std::env::var(name).ok())
+}
+
+/// [`expand_search_path`] with the variables' values from `lookup`.
+pub fn expand_search_path_with(
+    value: &str,
+    previous: &str,
+    lookup: impl Fn(&str) -> Option<String>,
+) -> String {
+    let value = expand_variables(value, lookup);
     let mut out: Vec<String> = Vec::new();
     for entry in split_search_path(&value) {
         if entry == "&" {

@@ -207,6 +207,19 @@ fn named_options() {
 }
 
 #[test]
+fn search_path_variables_are_user_options_first() {
+    // RenderMan for Maya sets `Option "user" "string RMSPROJ"` and then
+    // writes `${RMSPROJ}` into its search paths.
+    let o = options(
+        "Option \"user\" \"string PROJ\" [\"/jobs/a/\"] \"float N\" [2]\n\
+         Option \"searchpath\" \"string shader\" [\"${PROJ}shaders:$PROJ/more:${N}x:${SHEEN_UNSET_VARIABLE_2718}y:@\"]",
+    );
+    // A user value that is not one string, or a name nobody set, is the
+    // environment's (here: nothing).
+    assert_eq!(o.search_paths.get("shader"), "/jobs/a/shaders:/jobs/a//more:x:y:@");
+}
+
+#[test]
 fn the_background_imager_takes_prmans_color_and_alpha() {
     // RenderMan for Maya writes PRMan's parameter names; RSL cannot call a
     // parameter `color`, so they bind to `background` and `bgalpha`.
