@@ -65,6 +65,7 @@ pub(crate) fn compile_preprocessed(
     // What a missing header declares would be reported at every use (one
     // forgotten `-I` gave 14 errors); like a C compiler, stop here.
     if pp.missing_include {
+        syntax::add_include_notes(map, pp, &mut diags.list);
         return (None, diags);
     }
     let ast = syntax::parse_preprocessed(map, pp, &mut diags);

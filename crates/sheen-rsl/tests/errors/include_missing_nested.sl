@@ -1,0 +1,5 @@
+#include "include_missing_nested.h"
+surface s()
+{
+    Ci = Tint(Cs);
+}
