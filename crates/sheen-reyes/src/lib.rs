@@ -69,7 +69,7 @@ mod triangulate;
 mod trim;
 mod vars;
 
-use sheen_diag::Reporter;
+use sheen_diag::{Diagnostic, Reporter};
 use sheen_math::Matrix;
 use sheen_scene::{Display, Frame};
 use std::sync::Arc;
@@ -187,6 +187,10 @@ pub fn default_display() -> Display {
     Display { name: "sheen.tif".into(), driver: "file".into(), mode: "rgba".into(), ..Default::default() }
 }
 
+/// Most worker threads a render starts, whatever it is asked for: beyond
+/// this they only take turns.
+pub const MAX_THREADS: usize = 256;
+
 /// Renders a frame.
 pub fn render(frame: &Frame, settings: &RenderSettings, reporter: &dyn Reporter) -> RenderOutput {
     let mut output = RenderOutput::default();
@@ -199,15 +203,37 @@ pub fn render(frame: &Frame, settings: &RenderSettings, reporter: &dyn Reporter)
         frame.options.displays.clone()
     };
     let outputs = output::Outputs::new(frame, &displays, setup.imaging, reporter);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(settings.threads.unwrap_or(0)).build();
+    let mut asked = settings.threads.unwrap_or(0);
+    if asked > MAX_THREADS {
+        reporter.report(Diagnostic::warning(format!(
+            "{asked} worker threads are more than {MAX_THREADS}; using {MAX_THREADS}"
+        )));
+        asked = MAX_THREADS;
+    }
+    // Threads the system will not give (too many asked for, or a process
+    // limit) leave one worker, with a warning; none at all is an error.
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(asked).build().or_else(|e| {
+        let n = if asked == 0 { "the".to_string() } else { asked.to_string() };
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build();
+        if one.is_ok() {
+            reporter.report(Diagnostic::warning(format!(
+                "cannot start {n} worker threads ({e}); rendering with one"
+            )));
+        }
+        one
+    });
+    let pool = match pool {
+        Ok(pool) => pool,
+        Err(e) => {
+            reporter.report(Diagnostic::error(format!(
+                "cannot start a worker thread ({e}); nothing is rendered"
+            )));
+            return output;
+        }
+    };
     let mut stats = RenderStats::default();
-    let run = |stats: &mut RenderStats| {
-        pipeline::render_outputs(frame, &setup, &outputs, settings, reporter, stats)
-    };
-    let images = match pool {
-        Ok(pool) => pool.install(|| run(&mut stats)),
-        Err(_) => run(&mut stats),
-    };
+    let images =
+        pool.install(|| pipeline::render_outputs(frame, &setup, &outputs, settings, reporter, &mut stats));
     let crop = setup.camera.crop;
     let camera = &setup.camera;
     let world_to_camera = frame.camera.world_to_camera;

@@ -322,6 +322,17 @@ fn images_are_identical_for_any_thread_count_and_bucket_size() {
 }
 
 #[test]
+fn absurdly_many_threads_are_cut_down_with_a_warning_and_the_image_is_the_same() {
+    // Asked for a million, a render used to start threads until the system
+    // refused one and then panic, or run with tens of thousands taking turns.
+    let f = busy_frame();
+    let reporter = CollectingReporter::default();
+    let mut out = render(&f, &RenderSettings { threads: Some(1_000_000), ..Default::default() }, &reporter);
+    assert_eq!(messages(&reporter.take()), ["warning: 1000000 worker threads are more than 256; using 256"]);
+    assert_eq!(out.images.remove(0).pixels, render_with(&f, 1).pixels);
+}
+
+#[test]
 fn a_crop_window_renders_exactly_its_part_of_the_frame() {
     let f = busy_frame();
     let full = render_with(&f, 2);
