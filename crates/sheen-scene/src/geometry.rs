@@ -8,6 +8,7 @@
 use crate::frame::*;
 use crate::primvars::ClassCounts;
 use crate::scene::Scene;
+use crate::teapot::TEAPOT;
 use sheen_rib::{BlobbyArgs, Loc, NuPatchArgs, ParamList, SubdivisionArgs};
 use sheen_rsl::{ParamValue, ValueType};
 
@@ -206,6 +207,42 @@ impl Scene<'_> {
             at,
         )?;
         Some(Geometry::Patch { kind, vars })
+    }
+
+    /// `Geometry "teapot"`: the Utah teapot (see [`TEAPOT`]) in the current
+    /// space, its meshes Bézier whatever the current `Basis`; the
+    /// parameter list is not used. Not in a motion block, whose samples
+    /// are one primitive each.
+    pub(crate) fn make_teapot(&mut self, at: Loc) {
+        if self.motion.is_some() {
+            self.error("`Geometry \"teapot\"` cannot be a sample of a motion block; ignoring it", at.request);
+            return;
+        }
+        let saved = self.state.attributes.clone();
+        let bezier = (CubicBasis::BEZIER, CubicBasis::BEZIER);
+        if saved.basis != bezier {
+            std::sync::Arc::make_mut(&mut self.state.attributes).basis = bezier;
+        }
+        for (nu, nv, points) in TEAPOT {
+            let Some(slot) = self.primitive_slot("Geometry", at) else { break };
+            let p = PrimVar {
+                name: "P".into(),
+                class: VarClass::Vertex,
+                ty: ValueType::Point,
+                array: None,
+                data: ParamValue::Floats(points.to_vec()),
+            };
+            let g = Geometry::PatchMesh {
+                kind: PatchKind::Bicubic,
+                nu,
+                uperiodic: false,
+                nv,
+                vperiodic: false,
+                vars: PrimVars { list: vec![p] },
+            };
+            self.add_primitive(slot, Some(g), at);
+        }
+        self.state.attributes = saved;
     }
 
     pub(crate) fn make_patch_mesh(

@@ -32,6 +32,7 @@ mod primvars;
 mod scene;
 mod shaders;
 pub mod stdlib;
+mod teapot;
 mod transforms;
 
 pub use frame::*;

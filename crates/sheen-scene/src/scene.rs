@@ -1100,7 +1100,9 @@ impl Ri for Scene<'_> {
     }
 
     fn geometry(&mut self, kind: &str, _: &ParamList, at: Loc) {
-        if self.world_for("Geometry", at) {
+        if kind == "teapot" {
+            self.make_teapot(at);
+        } else if self.world_for("Geometry", at) {
             self.warn_once(
                 format!("geometry {kind}"),
                 format!("`Geometry \"{kind}\"` is not supported; ignoring it"),

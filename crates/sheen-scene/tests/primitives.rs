@@ -476,3 +476,54 @@ fn trim_curves_and_their_sense() {
         assert_eq!(diags.lines().next().unwrap(), message, "{body}");
     }
 }
+
+#[test]
+fn geometry_teapot_is_the_utah_teapot_in_bezier_patch_meshes() {
+    // NCCA's lecture scenes and many examples draw PRMan's built-in teapot.
+    let (frames, diags) = run(
+        "WorldBegin Basis \"catmull-rom\" 1 \"catmull-rom\" 1 Geometry \"teapot\" Sphere 1 -1 1 360 WorldEnd",
+    );
+    assert_eq!(diags, "");
+    let f = &frames[0];
+    // Body, lid, and two halves each of handle and spout; then the sphere.
+    assert_eq!(f.primitives.len(), 7);
+    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    let mut shapes = vec![];
+    for p in &f.primitives[..6] {
+        // Bézier whatever the current basis, which the sphere after it keeps.
+        assert_eq!(p.attributes.basis, (CubicBasis::BEZIER, CubicBasis::BEZIER));
+        let Geometry::PatchMesh {
+            kind: PatchKind::Bicubic,
+            nu,
+            uperiodic: false,
+            nv,
+            vperiodic: false,
+            vars,
+        } = &p.geometry
+        else {
+            panic!("{:?}", p.geometry)
+        };
+        shapes.push((*nu, *nv));
+        let Some(ParamValue::Floats(v)) = vars.list.iter().find(|v| v.name == "P").map(|v| &v.data) else {
+            panic!("no P")
+        };
+        assert_eq!(v.len() as u32, nu * nv * 3);
+        for q in v.chunks(3) {
+            for c in 0..3 {
+                lo[c] = lo[c].min(q[c]);
+                hi[c] = hi[c].max(q[c]);
+            }
+        }
+    }
+    assert_eq!(shapes, [(13, 10), (13, 7), (4, 7), (4, 7), (4, 7), (4, 7)]);
+    // z up from its base at 0 to the lid's knob at 3; the handle at −x, the
+    // spout's tip at +x.
+    assert_eq!((lo, hi), ([-3.0, -2.0, 0.0], [3.525, 2.0, 3.0]));
+    assert_eq!(f.primitives[6].attributes.basis.0, CubicBasis::CATMULL_ROM);
+    let (_, diags) =
+        run("WorldBegin MotionBegin [0 1] Geometry \"teapot\" Geometry \"teapot\" MotionEnd WorldEnd");
+    assert!(
+        diags.starts_with("error: `Geometry \"teapot\"` cannot be a sample of a motion block"),
+        "{diags}"
+    );
+}
