@@ -396,3 +396,21 @@ fn a_light_may_set_its_own_l_and_n() {
         "#,
     );
 }
+
+#[test]
+fn colours_and_points_can_be_indexed_by_component() {
+    // PRMan's RSL 2.0: NCCA's Marble.sl writes `Colour1[0] - rC`.
+    clean(
+        r#"
+        surface layered(color base = color(0.2, 0.4, 0.6); uniform point up = point(0, 1, 0))
+        {
+            color c = color "rgb" (base[0] - 0.05, base[1], base[2]);
+            point p = P;
+            c[2] *= 0.5;
+            p[1] += up[1];
+            uniform float k = up[1];
+            Ci = color(c[0], p[1], k) + N[2];
+        }
+        "#,
+    );
+}

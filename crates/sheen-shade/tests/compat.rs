@@ -176,3 +176,28 @@ fn assigning_to_a_shader_parameter_works_on_a_varying_copy() {
     let ci = surface("surface t(float k = 2) { k = k * s; Ci = k; }");
     assert_eq!(ci, [0.0, 2.0, 4.0, 6.0]);
 }
+
+#[test]
+fn indexing_a_colour_or_point_reads_and_writes_its_components() {
+    // PRMan's RSL 2.0 `c[i]` (NCCA's Marble.sl builds colours with
+    // `Ca[0] - rC`): the same as comp and setcomp, also under a mask.
+    let ci = surface(
+        r#"
+        surface t()
+        {
+            color c = color(1, 2, 3);
+            point p = P;
+            c[0] = c[1] + c[2];
+            c[2] *= 2;
+            if (s > 1)
+                c[0] -= 100;
+            p[1] += 10 + P[0];
+            Ci = c[0] + 1000 * c[2] + p[1] * 10000;
+        }
+        "#,
+    );
+    // c = (5 or -95, 2, 6); p.y = 10 + s.
+    let expected: Vec<f32> =
+        (0..4).map(|i| if i > 1 { -95.0 } else { 5.0 } + 6000.0 + (10.0 + i as f32) * 10000.0).collect();
+    assert_eq!(ci, expected);
+}

@@ -47,7 +47,11 @@ impl<'a> Lower<'a> {
             .collect();
         let users = self.scopes.functions(self.cur, &name.name);
         if users.is_empty() && !builtins::exists(&name.name) {
-            self.unknown_function(name);
+            // `push(list, x)` on a resizable array already reported.
+            let on_error = lowered.iter().any(|a| a.val.ty.is_error());
+            if !(on_error && RESIZABLE_ARRAY_FUNCTIONS.contains(&name.name.as_str())) {
+                self.unknown_function(name);
+            }
             return self.error_val();
         }
         if lowered.iter().any(|a| a.val.ty.is_error()) {
@@ -102,6 +106,13 @@ impl<'a> Lower<'a> {
         Some(self.emit_builtin(i, &args, span))
     }
 
+    /// Calls a built-in with already lowered arguments that fit one of its
+    /// signatures exactly (`setcomp` for `c[1] = x`).
+    pub(super) fn call_builtin_with_args(&mut self, name: &str, args: &[Arg], span: Span) -> Option<Val> {
+        let (i, _) = builtins::overloads(name).find(|(_, b)| builtin_cost(b, args) == Some(0))?;
+        Some(self.emit_builtin(i, args, span))
+    }
+
     /// The variable an argument expression names, found without reporting
     /// (the expression itself was already lowered and checked).
     fn lvalue_of(&self, e: &ast::Expr) -> Option<VarId> {
@@ -154,6 +165,11 @@ impl<'a> Lower<'a> {
         let mut d = Diagnostic::error(format!("there is no function called `{}`", name.name)).at(name.span);
         if let Some((_, hint)) = OTHER_RENDERERS.iter().find(|(n, _)| *n == name.name) {
             d = d.with_note(*hint);
+        } else if RESIZABLE_ARRAY_FUNCTIONS.contains(&name.name.as_str()) {
+            d = d.with_note(format!(
+                "`{}` works on RSL 2.0 resizable arrays, which Sheen does not support yet",
+                name.name
+            ));
         } else if !sugg.is_empty() {
             let list: Vec<String> = sugg.iter().map(|s| format!("`{s}`")).collect();
             d = d.with_note(format!("did you mean {}?", join_or(&list)));
@@ -397,6 +413,10 @@ impl<'a> Lower<'a> {
 /// How well the arguments fit a built-in overload, or `None`.
 /// Functions of other renderers' languages that shaders call, with the
 /// standard way to write them.
+/// PRMan's (RSL 2.0) functions on resizable arrays (`float a[]` with no
+/// list), which Sheen does not have.
+const RESIZABLE_ARRAY_FUNCTIONS: &[&str] = &["push", "pop", "resize", "reserve"];
+
 const OTHER_RENDERERS: &[(&str, &str)] = &[
     (
         "raylevel",

@@ -2,7 +2,7 @@
 
 use super::scope::{self, Binding, VarId, VarInfo, VarKind};
 use super::types::{Ty, Val};
-use super::Lower;
+use super::{call, Lower};
 use crate::ast::{self, AssignOp, BinaryOp, ExprKind, ShaderKind, UnaryOp};
 use crate::ir::{BinOp, GlobalVar, Inst, UnOp};
 use crate::program::ValueType;
@@ -433,6 +433,11 @@ impl<'a> Lower<'a> {
                 self.error(index.span, format!("an array index must be a number, not a {}", t.name()));
                 self.error_val()
             }
+            // PRMan's RSL 2.0 indexes a colour or point-like value by
+            // component: `c[1]` is `comp(c, 1)`.
+            (Ty::Val(t), Ty::Val(ValueType::Float)) if is_component_indexed(t) => {
+                self.call_builtin_by_name("comp", &[arr, idx], span).unwrap_or_else(|| self.error_val())
+            }
             (t, _) => {
                 self.error(base.span, format!("only arrays can be indexed, and this is a {}", t.name()));
                 self.error_val()
@@ -590,6 +595,11 @@ impl<'a> Lower<'a> {
             self.expr(value, None);
             return self.error_val();
         };
+        if let (Ty::Val(t), Some(ie)) = (self.vars[id].ty, index) {
+            if is_component_indexed(t) {
+                return self.assign_component(op, id, ie, value, span);
+            }
+        }
         // A parameter's copy is written only if the value fits it (a varying
         // value in a uniform copy is the one error to give).
         let copy = matches!(self.vars[self.root_var(id)].kind, VarKind::Param { copy: true, .. });
@@ -663,6 +673,60 @@ impl<'a> Lower<'a> {
     fn not_assignable(&mut self, target: &'a ast::Expr) -> Val {
         self.error(target.span, "only a variable or an array element can be assigned to");
         self.error_val()
+    }
+
+    /// `c[i] op= x` on a colour, point, vector or normal: `setcomp(c, i, …)`
+    /// (PRMan's RSL 2.0 component access).
+    fn assign_component(
+        &mut self,
+        op: AssignOp,
+        id: VarId,
+        index: &'a ast::Expr,
+        value: &'a ast::Expr,
+        span: Span,
+    ) -> Val {
+        let var = self.var_val(id);
+        let i = self.expr(index, Some(Ty::FLOAT));
+        let rhs = self.uniform_target(!var.varying, |me| me.expr(value, Some(Ty::FLOAT)));
+        if i.ty.is_error() || rhs.ty.is_error() {
+            return self.error_val();
+        }
+        if i.ty != Ty::FLOAT {
+            self.error(index.span, format!("a component index must be a number, not a {}", i.ty.name()));
+            return self.error_val();
+        }
+        let rhs = match op {
+            AssignOp::Assign => rhs,
+            op => {
+                let Some(cur) = self.call_builtin_by_name("comp", &[var, i], span) else {
+                    return self.error_val();
+                };
+                let bop = match op {
+                    AssignOp::Add => BinaryOp::Add,
+                    AssignOp::Sub => BinaryOp::Sub,
+                    AssignOp::Mul => BinaryOp::Mul,
+                    _ => BinaryOp::Div,
+                };
+                self.binary_vals(bop, cur, rhs, span)
+            }
+        };
+        let Some(v) = self.coerce(rhs, Ty::FLOAT, value.span) else {
+            return self.error_val();
+        };
+        let name = self.vars[id].name.clone();
+        if !self.check_storage(v, var.varying, &name, value.span) {
+            return self.error_val();
+        }
+        self.check_uniform_in_varying(id, index.span);
+        let args = [
+            call::Arg { val: var, lvalue: Some(id), span: index.span },
+            call::Arg { val: i, lvalue: None, span: index.span },
+            call::Arg { val: v, lvalue: None, span: value.span },
+        ];
+        match self.call_builtin_with_args("setcomp", &args, span) {
+            Some(_) => v,
+            None => self.error_val(),
+        }
     }
 
     /// Follows `extern` and by-reference aliases to the variable itself.
@@ -778,4 +842,9 @@ pub(super) fn join_or(items: &[String]) -> String {
         [a] => a.clone(),
         [rest @ .., last] => format!("{} or {last}", rest.join(", ")),
     }
+}
+
+/// The types that `x[i]` indexes by component (PRMan's RSL 2.0).
+fn is_component_indexed(t: ValueType) -> bool {
+    matches!(t, ValueType::Color | ValueType::Point | ValueType::Vector | ValueType::Normal)
 }

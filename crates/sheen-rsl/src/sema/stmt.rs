@@ -7,7 +7,7 @@ use super::{LoopCtx, Lower};
 use crate::ast::{self, ShaderKind, StmtKind};
 use crate::ir::{GlobalVar, Inst, RegKind};
 use crate::program::ValueType;
-use sheen_diag::Span;
+use sheen_diag::{Diagnostic, Span};
 
 impl<'a> Lower<'a> {
     pub(super) fn stmt(&mut self, s: &'a ast::Stmt) {
@@ -64,7 +64,15 @@ impl<'a> Lower<'a> {
             Some(ast::ArraySize::Open(span)) => match &d.init {
                 Some(ast::Init::List(items, _)) => Ty::Array(base, items.len() as u32),
                 _ => {
-                    self.error(*span, "an array declared with `[]` needs a `{…}` list to give its length");
+                    // PRMan's RSL 2.0 reads `color list[];` as a resizable
+                    // array (grown with `push`, `resize`).
+                    self.report(
+                        Diagnostic::error(
+                            "an array declared with `[]` needs a `{…}` list to give its length",
+                        )
+                        .at(*span)
+                        .with_note("RSL 2.0's resizable arrays (`[]` with no list, grown with `push`) are not supported yet"),
+                    );
                     Ty::Error
                 }
             },
