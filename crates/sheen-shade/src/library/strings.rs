@@ -22,11 +22,44 @@ pub(super) fn lookup(imp: &str) -> Option<BuiltinFn> {
     Some(f)
 }
 
-fn concat(_: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
+/// The longest string `concat`, `printf` and `format` make: a shader that
+/// doubles a string in a loop is stopped here, not by the memory running out.
+const MAX_STRING: usize = 1 << 20;
+/// The widest field and most digits a conversion is given.
+const MAX_FIELD: usize = 1000;
+
+const TOO_LONG: &str = "the string would be longer than 1048576 bytes; it is cut short";
+
+/// `s` cut to at most `MAX_STRING` bytes (at a character boundary); true
+/// when it was longer.
+fn cut_short(s: &mut String) -> bool {
+    if s.len() <= MAX_STRING {
+        return false;
+    }
+    let mut end = MAX_STRING;
+    while !s.is_char_boundary(end) {
+        end -= 1;
+    }
+    s.truncate(end);
+    true
+}
+
+fn concat(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
     let Some(dst) = dst else { return };
+    let mut long = false;
     for i in 0..rf.lanes(dst) {
-        let s: String = args.iter().map(|&a| rf.string(a, i)).collect();
+        let mut s = String::new();
+        for &a in args {
+            s.push_str(rf.string(a, i));
+            if cut_short(&mut s) {
+                long = true;
+                break;
+            }
+        }
         rf.s[dst as usize][i] = Arc::from(s);
+    }
+    if long {
+        ex.warn(TOO_LONG);
     }
 }
 
@@ -108,8 +141,38 @@ fn value(rf: &RegFile, r: Reg, i: usize) -> Value<'_> {
     Value::Num((0..comps).map(|c| v[c * lanes + j]).collect())
 }
 
-/// Formats `fmt` with the values of `args` at point `i`.
-fn render(rf: &RegFile, fmt: &str, args: &[Reg], i: usize) -> String {
+/// `spec` with every width or precision above `MAX_FIELD` lowered to it;
+/// true when one was.
+fn tame(spec: &str) -> (String, bool) {
+    let (mut out, mut digits, mut cut) = (String::new(), String::new(), false);
+    let mut flush = |digits: &mut String, out: &mut String| {
+        if !digits.is_empty() {
+            match digits.parse::<usize>() {
+                Ok(n) if n <= MAX_FIELD => out.push_str(digits),
+                _ => {
+                    cut = true;
+                    out.push_str(&MAX_FIELD.to_string());
+                }
+            }
+            digits.clear();
+        }
+    };
+    for c in spec.chars() {
+        if c.is_ascii_digit() {
+            digits.push(c);
+        } else {
+            flush(&mut digits, &mut out);
+            out.push(c);
+        }
+    }
+    flush(&mut digits, &mut out);
+    (out, cut)
+}
+
+/// Formats `fmt` with the values of `args` at point `i`, with a warning
+/// when a field was too wide or the result too long.
+fn render(rf: &RegFile, fmt: &str, args: &[Reg], i: usize) -> (String, Option<String>) {
+    let mut warning = None;
     let mut out = String::new();
     let mut next = args.iter();
     let mut chars = fmt.chars().peekable();
@@ -126,6 +189,10 @@ fn render(rf: &RegFile, fmt: &str, args: &[Reg], i: usize) -> String {
             } else {
                 break;
             }
+        }
+        let (spec, wide) = tame(&spec);
+        if wide {
+            warning = Some(format!("a field width or precision above {MAX_FIELD} is taken as {MAX_FIELD}"));
         }
         let Some(conv) = chars.next() else {
             out.push('%');
@@ -151,8 +218,14 @@ fn render(rf: &RegFile, fmt: &str, args: &[Reg], i: usize) -> String {
             (_, Value::Num(v)) => join(&v, |x| c_float(x, &spec, 'f')),
         };
         out.push_str(&pad(&text, &spec));
+        if cut_short(&mut out) {
+            return (out, Some(TOO_LONG.to_string()));
+        }
     }
-    out
+    if cut_short(&mut out) {
+        warning = Some(TOO_LONG.to_string());
+    }
+    (out, warning)
 }
 
 fn join(v: &[f32], f: impl Fn(f32) -> String) -> String {
@@ -238,15 +311,21 @@ fn printf(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], _: Option<Reg>) {
         if uniform && !ex.masks.any() {
             continue;
         }
-        let text = render(rf, rf.string(args[0], i), &args[1..], i);
+        let (text, warning) = render(rf, rf.string(args[0], i), &args[1..], i);
+        if let Some(w) = warning {
+            ex.warn(w);
+        }
         ex.env.reporter.report(Diagnostic::note_only(text));
     }
 }
 
-fn format(_: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
+fn format(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
     let Some(dst) = dst else { return };
     for i in 0..rf.lanes(dst) {
-        let text = render(rf, rf.string(args[0], i), &args[1..], i);
+        let (text, warning) = render(rf, rf.string(args[0], i), &args[1..], i);
+        if let Some(w) = warning {
+            ex.warn(w);
+        }
         rf.s[dst as usize][i] = Arc::from(text);
     }
 }
@@ -265,5 +344,16 @@ mod tests {
         assert_eq!(c_float(1500.0, ".2", 'e'), "1.50e+03");
         assert_eq!(pad("ab", "5"), "   ab");
         assert_eq!(pad("ab", "-5"), "ab   ");
+    }
+
+    #[test]
+    fn absurd_widths_and_precisions_are_lowered() {
+        assert_eq!(tame("-08.3"), ("-08.3".to_string(), false));
+        assert_eq!(tame("999999999"), ("1000".to_string(), true));
+        assert_eq!(tame(".99999999999999999999"), (".1000".to_string(), true));
+        assert_eq!(c_float(1.0, &tame(".999999999").0, 'f').len(), 1002);
+        let mut s = "é".repeat(MAX_STRING);
+        assert!(cut_short(&mut s));
+        assert_eq!(s.len(), MAX_STRING);
     }
 }

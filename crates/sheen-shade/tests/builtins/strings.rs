@@ -70,3 +70,32 @@ fn concat_format_and_printf() {
     let c = g.color(Global::Ci, 0);
     assert_eq!((c.r, c.g), (1.0, 1.0));
 }
+
+#[test]
+fn absurd_fields_and_runaway_strings_are_cut_with_a_warning() {
+    // A width of 999999999 used to ask for a gigabyte, a precision of that
+    // size panicked in the formatter, and doubling a string forty times
+    // ran out of memory.
+    let p = shader(
+        r#"surface probe() {
+            string w = format("%999999999f|", 1);
+            string q = format("%.999999999f", 1);
+            printf("%999999999s\n", "x");
+            string d = "ab";
+            uniform float i;
+            for (i = 0; i < 40; i += 1)
+                d = concat(d, d);
+            Ci = color(w == concat(format("%992s", " "), "1.000000|") ? 1 : 0, q == format("%.1000f", 1) ? 1 : 0,
+                       d == format("%s", d) ? 1 : 0);
+        }"#,
+    );
+    let mut g = row(2);
+    let w = shade(&mut g, binding(&p, &[]), &[]);
+    let field = warning("a field width or precision above 1000 is taken as 1000");
+    let long = warning("the string would be longer than 1048576 bytes; it is cut short");
+    assert_eq!(w.iter().filter(|m| **m == field).count(), 3, "{w:?}");
+    assert_eq!(w.iter().filter(|m| **m == long).count(), 1, "{w:?}");
+    assert!(w.iter().any(|m| m.len() == 1001 && m.ends_with("x\n")), "the printed line is 1000 wide");
+    let c = g.color(Global::Ci, 0);
+    assert_eq!((c.r, c.g, c.b), (1.0, 1.0, 1.0));
+}
