@@ -414,3 +414,19 @@ fn colours_and_points_can_be_indexed_by_component() {
         "#,
     );
 }
+
+#[test]
+fn an_explicit_cast_turns_a_normal_into_a_colour_and_back() {
+    // Aqsis's show_N.sl: `Ci = (color(Nt)+1)/2`.
+    clean(
+        r#"
+        surface show_n(float useNg = 0)
+        {
+            normal Nt = useNg == 0 ? normalize(N) : normalize(Ng);
+            Ci = (color(Nt) + 1) / 2;
+            point p = point(Cs);
+            Oi = color "rgb" (vector(p));
+        }
+        "#,
+    );
+}

@@ -201,3 +201,10 @@ fn indexing_a_colour_or_point_reads_and_writes_its_components() {
         (0..4).map(|i| if i > 1 { -95.0 } else { 5.0 } + 6000.0 + (10.0 + i as f32) * 10000.0).collect();
     assert_eq!(ci, expected);
 }
+
+#[test]
+fn casting_a_point_to_a_colour_copies_its_components() {
+    // Aqsis's show_N.sl shows a normal as `color(N)`.
+    let ci = surface("surface t() { point p = point(s, 2 * s, 3); color c = color(p); Ci = comp(c, 0) + comp(color(vector(c)), 1) * 10; }");
+    assert_eq!(ci, [0.0, 21.0, 42.0, 63.0]);
+}

@@ -514,6 +514,10 @@ impl<'a> Lower<'a> {
         let converted = match (v.ty, base) {
             (t, b) if t == Ty::Val(b) => Some(Val { ty: target, ..v }),
             (Ty::Val(a), b) if a.is_spatial() && b.is_spatial() => Some(Val { ty: target, ..v }),
+            // An explicit cast between a colour and a point-like value
+            // copies the components, as Aqsis does (its show_N.sl says
+            // `color(Nt)`); only the implicit conversion is refused.
+            (Ty::Val(a), b) if a.is_triple() && b.is_triple() => Some(Val { ty: target, ..v }),
             (_, ValueType::Float | ValueType::String) => {
                 self.error(span, format!("a {} cannot be turned into a {}", v.ty.name(), base.name()));
                 None
