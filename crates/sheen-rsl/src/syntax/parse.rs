@@ -17,6 +17,9 @@ use sheen_diag::{Diagnostic, Diagnostics, SourceMap, Span};
 
 /// Deepest nesting of blocks, statements and expressions accepted.
 pub(crate) const MAX_DEPTH: u32 = 256;
+/// The most elements an array may have: a varying array is held for every
+/// point of a grid, so much larger ones cannot be shaded.
+pub(crate) const MAX_ARRAY: u32 = 1 << 16;
 
 const RSL2: &str = "RSL 2.0 classes/structs are not supported yet";
 
@@ -807,10 +810,16 @@ impl Parser<'_> {
         let start = self.pos;
         let e = self.expr();
         let value = constant_number(&e);
-        if let Some(n) = value.filter(|n| *n >= 1.0 && n.fract() == 0.0 && *n <= u32::MAX as f64) {
+        if let Some(n) = value.filter(|n| *n >= 1.0 && n.fract() == 0.0 && *n <= MAX_ARRAY as f64) {
             return Some(n as u32);
         }
-        if !matches!(e.kind, ExprKind::Error) {
+        if let Some(n) = value.filter(|n| *n > MAX_ARRAY as f64) {
+            let d = Diagnostic::error(format!(
+                "an array of {n} elements is larger than the {MAX_ARRAY} an RSL array may hold"
+            ))
+            .at(e.span);
+            self.report(start, d);
+        } else if !matches!(e.kind, ExprKind::Error) {
             let what = match value {
                 Some(n) => format!("`{n}`"),
                 _ => self.describe(&t),
