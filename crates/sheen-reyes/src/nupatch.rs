@@ -133,6 +133,68 @@ impl NuPatch {
         a
     }
 
+    /// The knot interval k and the knot-space ends of domain range
+    /// [lo, hi] along `axis`, when the range lies in one interval.
+    fn interval(&self, axis: usize, lo: f32, hi: f32) -> Option<(usize, f64, f64)> {
+        let spans = &self.spans[axis];
+        let last = spans.len() - 1;
+        let i0 = (lo.floor().max(0.0) as usize).min(last);
+        let i1 = ((hi.ceil() as usize).max(1) - 1).min(last);
+        (i0 == i1).then(|| {
+            let s = spans[i0];
+            let x = |t: f32| s.lo + (s.hi - s.lo) * (t - i0 as f32) as f64;
+            (s.k, x(lo), x(hi))
+        })
+    }
+
+    /// The box of the Bézier control points of the patch over knot
+    /// intervals `u` and `v` restricted to the given knot-space ends: the
+    /// blossoms of the interval's polynomial (homogeneous, so rational
+    /// patches too), `None` when a control point's weight is not positive.
+    fn bezier_bound(
+        &self,
+        (ku, u0, u1): (usize, f64, f64),
+        (kv, v0, v1): (usize, f64, f64),
+    ) -> Option<Bound3> {
+        let (pu, pv) = (self.knots[0].order - 1, self.knots[1].order - 1);
+        let nu = self.knots[0].count;
+        let (fu, fv) = (ku - pu, kv - pv);
+        let args = |p: usize, m: usize, a: f64, b: f64| {
+            let mut x = [0.0; MAX_ORDER];
+            for (r, x) in x.iter_mut().enumerate().take(p) {
+                *x = if r < p - m { a } else { b };
+            }
+            x
+        };
+        // Each row of the control points weighing on the interval, as its
+        // Bézier points in u; then each column of those, in v.
+        let mut rows = [[[0.0f64; 4]; MAX_ORDER]; MAX_ORDER];
+        for (j, row) in rows.iter_mut().enumerate().take(pv + 1) {
+            let mut ctrl = [[0.0f64; 4]; MAX_ORDER];
+            for (i, c) in ctrl.iter_mut().enumerate().take(pu + 1) {
+                *c = self.homogeneous[(fv + j) * nu + fu + i].map(|x| x as f64);
+            }
+            for (m, out) in row.iter_mut().enumerate().take(pu + 1) {
+                *out = blossom(&self.knots[0].knots, ku, pu, &ctrl, &args(pu, m, u0, u1));
+            }
+        }
+        let mut b = Bound3::EMPTY;
+        for i in 0..=pu {
+            let mut column = [[0.0f64; 4]; MAX_ORDER];
+            for (j, c) in column.iter_mut().enumerate().take(pv + 1) {
+                *c = rows[j][i];
+            }
+            for m in 0..=pv {
+                let h = blossom(&self.knots[1].knots, kv, pv, &column, &args(pv, m, v0, v1));
+                if !(h[3] > 0.0) {
+                    return None;
+                }
+                b.add_point(Vec3::new((h[0] / h[3]) as f32, (h[1] / h[3]) as f32, (h[2] / h[3]) as f32));
+            }
+        }
+        Some(b)
+    }
+
     /// The knot-space parameter at a domain coordinate.
     fn knot_space(&self, axis: usize, t: f32) -> f32 {
         let spans = &self.spans[axis];
@@ -140,6 +202,32 @@ impl NuPatch {
         let s = spans[i];
         (s.lo + (s.hi - s.lo) * (t - i as f32) as f64) as f32
     }
+}
+
+/// The blossom of the degree-`p` polynomial of knot interval `k` (between
+/// knots k and k + 1) of a B-spline with control points `ctrl` (the p + 1
+/// that weigh on it) at arguments `x`: de Boor's algorithm with the r-th
+/// argument at its r-th level. With a's and b's it gives the Bézier control
+/// points of the interval's piece over [a, b].
+fn blossom(
+    knots: &[f64],
+    k: usize,
+    p: usize,
+    ctrl: &[[f64; 4]; MAX_ORDER],
+    x: &[f64; MAX_ORDER],
+) -> [f64; 4] {
+    let mut d = *ctrl;
+    for r in 1..=p {
+        for j in (r..=p).rev() {
+            let i = k - p + j;
+            let span = knots[i + p + 1 - r] - knots[i];
+            let alpha = if span > 0.0 { (x[r - 1] - knots[i]) / span } else { 0.0 };
+            for c in 0..4 {
+                d[j][c] = (1.0 - alpha) * d[j - 1][c] + alpha * d[j][c];
+            }
+        }
+    }
+    d[p]
 }
 
 impl Parametric for NuPatch {
@@ -171,9 +259,20 @@ impl Parametric for NuPatch {
         [Vec3::new(point[0] as f32, point[1] as f32, point[2] as f32), derivative(pu), derivative(pv)]
     }
 
-    /// The box of the control points that weigh on the range (the surface
-    /// lies in their convex hull where the weights are positive).
+    /// Within one knot interval each way, the box of the piece's own
+    /// Bézier control points, which shrinks as the piece is split;
+    /// otherwise the box of the control points that weigh on the range
+    /// (the surface lies in their convex hull where the weights are
+    /// positive). A single-interval patch crossing the eye plane was
+    /// otherwise bound by all its control points however finely it was
+    /// split, and was lost whole.
     fn bound(&self, r: &UvRange) -> Bound3 {
+        if let (Some(u), Some(v)) = (self.interval(0, r.u0, r.u1), self.interval(1, r.v0, r.v1)) {
+            if let Some(b) = self.bezier_bound(u, v) {
+                let size = (b.max - b.min).length();
+                return b.padded(size * 1e-5);
+            }
+        }
         let control = |axis: usize, lo: f32, hi: f32| {
             let spans = &self.spans[axis];
             let last = spans.len() - 1;

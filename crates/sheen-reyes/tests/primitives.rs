@@ -809,3 +809,51 @@ fn a_point_is_shaded_once() {
     }
     assert!(covered > 200, "{covered}");
 }
+
+/// A floor at y = −1 from 10 units behind the eye to 30 in front, seen in
+/// perspective (fov 40, 16 × 16 pixels): once as a bilinear patch, once as
+/// the same plane made a single-interval bicubic NuPatch (Liquid's Maya
+/// planes are). The NuPatch's bound within its one knot interval is the box
+/// of the piece's own Bézier points, so the pieces that cross the eye plane
+/// shrink as they are split; bound by all its control points it could not,
+/// and the whole floor was lost with a "crosses the eye plane" warning.
+#[test]
+fn a_single_span_nupatch_crossing_the_eye_plane_is_split_there() {
+    let render_floor = |g: Geometry| {
+        let mut o = options(16, 1.0);
+        o.screen_window = None;
+        let p = primitive(g, Attributes { sides: 2, ..Attributes::default() }, Matrix::IDENTITY);
+        let (image, diags) = run(&frame(o, Projection::Perspective { fov: 40.0 }, vec![p], vec![]));
+        assert!(diags.is_empty(), "{:?}", messages(&diags));
+        alpha_sum(&image)
+    };
+    let corners = [[-30.0, -1.0, 30.0], [30.0, -1.0, 30.0], [-30.0, -1.0, -10.0], [30.0, -1.0, -10.0]];
+    let bilinear = Geometry::Patch {
+        kind: sheen_scene::PatchKind::Bilinear,
+        vars: PrimVars { list: vec![points_var("P", None, corners.concat())] },
+    };
+    let mut pw = vec![];
+    for z in [30.0f32, 50.0 / 3.0, 10.0 / 3.0, -10.0] {
+        for x in [-30.0f32, -10.0, 10.0, 30.0] {
+            pw.extend([x, -1.0, z, 1.0]);
+        }
+    }
+    let knots = vec![0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0];
+    let nurbs = Geometry::NuPatch {
+        nu: 4,
+        uorder: 4,
+        uknot: knots.clone(),
+        umin: 0.0,
+        umax: 1.0,
+        nv: 4,
+        vorder: 4,
+        vknot: knots,
+        vmin: 0.0,
+        vmax: 1.0,
+        vars: PrimVars { list: vec![points_var("Pw", Some(4), pw)] },
+    };
+    let (want, got) = (render_floor(bilinear), render_floor(nurbs));
+    // The lower half of the frame, less the strip near the horizon.
+    assert!(want > 100.0, "{want}");
+    close(got, want, 0.01, "single-span NuPatch floor");
+}
