@@ -49,12 +49,12 @@ impl Scene<'_> {
 
     /// `Transform`: inside a world block the matrix places the object
     /// relative to the camera (Aqsis and PRMan practice, rib.md §6.3).
+    /// `Transform m`: the CTM becomes m — before `WorldBegin` the camera
+    /// transformation, inside the world block object→world (the spec's
+    /// CTM there; what Aqsis does, and what the Maya, K-3D and RenderMan
+    /// for Maya exporters write world matrices for).
     pub(crate) fn transform_to(&mut self, m: &[f32; 16], at: Loc) {
-        let m = Matrix::from_row_major(m);
-        let ctm = match &self.world {
-            Some(w) => m * w.camera_to_world,
-            None => m,
-        };
+        let ctm = Matrix::from_row_major(m);
         match self.transform_sample("Transform", at) {
             Sample::Outside => self.set_ctm(ctm, "Transform", at),
             Sample::Inside => self.add_transform_sample(ctm, true),

@@ -137,9 +137,12 @@ fn transform_and_identity_inside_the_world() {
          Translate 7 7 7 Transform [1 0 0 0 0 1 0 0 0 0 1 0 1 2 3 1] Sphere 1 -1 1 360\n\
          Translate 7 7 7 Identity Sphere 1 -1 1 360\nWorldEnd",
     );
-    let w2c = f.camera.world_to_camera;
-    // Transform gave object→camera directly.
-    assert_maps(&(f.primitives[0].object_to_world * w2c), [0.0, 0.0, 0.0], [1.0, 2.0, 3.0]);
+    // Transform gave object→world directly (not object→camera: Liquid,
+    // K-3D and RenderMan for Maya write world matrices with it, and Aqsis
+    // takes them so), whatever the camera.
+    assert_eq!(f.camera.world_to_camera, Matrix::translate(Vec3::new(0.0, 0.0, 5.0)));
+    assert_maps(&f.primitives[0].object_to_world, [0.0, 0.0, 0.0], [1.0, 2.0, 3.0]);
+    assert_maps(&f.primitives[0].object_to_world, [1.0, 0.0, 0.0], [2.0, 2.0, 3.0]);
     // Identity made object space the world.
     assert_eq!(f.primitives[1].object_to_world, Matrix::IDENTITY);
 }
