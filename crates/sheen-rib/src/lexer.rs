@@ -173,6 +173,15 @@ impl<'a> Lexer<'a> {
         String::from_utf8_lossy(&self.bytes[start..end])
     }
 
+    /// Whether only blank space comes before `span` on its line.
+    pub fn starts_line(&self, span: Span) -> bool {
+        let before = &self.bytes[..(span.start as usize).min(self.bytes.len())];
+        match before.iter().rposition(|&b| !matches!(b, b' ' | b'\t')) {
+            None => true,
+            Some(i) => matches!(before[i], b'\n' | b'\r'),
+        }
+    }
+
     fn error(&self, message: String, start: usize, end: usize, label: &str) {
         self.reporter.report(Diagnostic::error(message).at_labelled(self.span(start, end), label));
     }

@@ -359,7 +359,11 @@ impl<'a> Stream<'a> {
                 }
                 TokenKind::Word => {
                     let w = self.lex.text(tok.span);
-                    if is_identifier(&w) {
+                    // A request, or a word starting a line, is where the
+                    // `]` was forgotten; any other word is a bad element
+                    // (`0 e0 1`), and the array goes on to its `]`.
+                    let request = REQUESTS.iter().any(|d| d.name == w) || self.lex.starts_line(tok.span);
+                    if is_identifier(&w) && request {
                         self.problem(
                             &mut quiet,
                             format!("this array is not closed before `{w}`"),

@@ -332,6 +332,23 @@ fn one_mistake_one_error() {
 }
 
 #[test]
+fn a_stray_word_inside_an_array_is_one_error() {
+    // `e0` for `0`: the array goes on to its `]` (it used to end the array
+    // there, and `e0` became an unknown request and `]` an unmatched one).
+    let (out, diags) = read("Sides 1\nPoints \"P\" [0 0 0 e0 1 0] \"constantwidth\" [0.1]\nSides 2\n");
+    assert_eq!(out, "Sides 1\nSides 2\n");
+    assert_eq!(
+        diags,
+        "error: `e0` is not a number or a string\n  --> t.rib:2:19\n  |\n2 | Points \"P\" [0 0 0 e0 1 0] \"constantwidth\" [0.1]\n  |                   ^^ in this array\n\n"
+    );
+    // A request, or a word at the start of a line, is where `]` was lost.
+    let (out, diags) = read("Points \"P\" [0 0 0 1 0 0\nTrnslate 1 0 0\nSides 2 Points \"P\" [0 0 0 Sides 1");
+    assert_eq!(out, "Sides 2\nSides 1\n");
+    assert!(diags.starts_with("error: this array is not closed before `Trnslate`\n"), "{diags}");
+    assert!(diags.contains("error: this array is not closed before `Sides`\n"), "{diags}");
+}
+
+#[test]
 fn truncated_files_are_one_error() {
     let (out, diags) = read("Sides 1\nPolygon \"P\" [0 0 0 1 0");
     assert_eq!(out, "Sides 1\n");
