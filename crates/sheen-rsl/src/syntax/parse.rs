@@ -282,17 +282,20 @@ impl Parser<'_> {
         }
         self.last_error = Some(self.pos);
         self.last_error_expansion = e;
-        if let Some(x) = e.checked_sub(1).and_then(|i| self.expansions.get(i as usize)) {
-            let name = self.interner.get(x.name);
-            let note = match x.def {
-                Some(def) => {
-                    format!("this code comes from the macro `{name}` (defined at {})", self.map.location(def))
-                }
-                None => format!("this code comes from the predefined macro `{name}`"),
-            };
+        if let Some(note) = self.macro_note(e, "this code comes from") {
             d = d.with_note(note);
         }
         self.diags.push(d);
+    }
+
+    /// "`lead` the macro `NAME` (defined at …)" for expansion `e` (0: none).
+    fn macro_note(&self, e: u32, lead: &str) -> Option<String> {
+        let x = e.checked_sub(1).and_then(|i| self.expansions.get(i as usize))?;
+        let name = self.interner.get(x.name);
+        Some(match x.def {
+            Some(def) => format!("{lead} the macro `{name}` (defined at {})", self.map.location(def)),
+            None => format!("{lead} the predefined macro `{name}`"),
+        })
     }
 
     /// An error about the current token.
@@ -329,25 +332,35 @@ impl Parser<'_> {
 
     /// Expects `;` at the end of a statement. When the next token is on a
     /// later line (or closes the block) the `;` was forgotten: report just
-    /// after the statement and read on. Otherwise skip to a sensible place.
-    fn expect_semi(&mut self) {
+    /// after the statement and read on. Otherwise skip to a sensible place;
+    /// false when the rest of the statement was skipped.
+    fn expect_semi(&mut self) -> bool {
         if self.eat(Tok::Semi) {
-            return;
+            return true;
         }
         let t = *self.tok();
         if t.line_start() || matches!(t.kind, Tok::RBrace | Tok::Eof) {
             let d = Diagnostic::error("expected `;` at the end of this statement").at(self.after_prev());
             self.report(self.pos.saturating_sub(1), d);
+            return true;
         } else if matches!(t.kind, Tok::RParen | Tok::RBracket) {
             let (c, o) = if t.kind == Tok::RParen { (")", "(") } else { ("]", "[") };
             let d = Diagnostic::error(format!("this `{c}` has no matching `{o}`")).at(t.span);
             self.report(self.pos, d);
-            self.sync_statement();
         } else {
-            let d = Diagnostic::error(format!("expected `;` before {}", self.describe(&t))).at(t.span);
+            let mut d = Diagnostic::error(format!("expected `;` before {}", self.describe(&t))).at(t.span);
+            // When what came before is a macro's expansion (`float sqr (float
+            // x) {` with `sqr` a macro), say so.
+            let prev = self.toks[self.pos.saturating_sub(1)].expansion;
+            if t.expansion == 0 && self.pos > 0 {
+                if let Some(note) = self.macro_note(prev, "the code before it comes from") {
+                    d = d.with_note(note);
+                }
+            }
             self.report(self.pos, d);
-            self.sync_statement();
         }
+        self.sync_statement();
+        false
     }
 
     /// Skips to the end of the broken statement: past a `;`, or up to a `}`
@@ -1134,22 +1147,27 @@ impl Parser<'_> {
     fn expression_statement(&mut self) -> StmtKind {
         self.broken_lines.clear();
         let e = self.assign(true);
-        self.end_statement();
+        // A statement whose end had to be skipped is not checked further:
+        // what was read of it is likely not what was meant.
+        if !self.end_statement() {
+            return StmtKind::Error;
+        }
         StmtKind::Expr(e)
     }
 
     /// The `;` of a declaration or expression statement, unless its last
     /// line turned out to be a statement of its own (then that one gets it).
-    fn end_statement(&mut self) {
+    /// False when the end of the statement was skipped.
+    fn end_statement(&mut self) -> bool {
         let Some((tail, end)) = self.split.take() else {
-            self.expect_semi();
-            return;
+            return self.expect_semi();
         };
         self.stmt_end = Some(end);
         let before = self.pos;
-        self.expect_semi();
+        let ok = self.expect_semi();
         let span = if self.pos > before { tail.span.to(self.toks[self.pos - 1].span) } else { tail.span };
         self.pending.push(Stmt { kind: StmtKind::Expr(tail), span });
+        ok
     }
 
     /// `( expr )` after `if` or `while`.
