@@ -82,6 +82,11 @@ impl<'a> Lower<'a> {
             }
             return None;
         }
+        // Like a C compiler, one report per undeclared name: its other uses
+        // are the same mistake (a header's missing macro used ten times).
+        if !self.warned.insert(format!("undeclared {name}")) {
+            return None;
+        }
         let mut candidates = self.scopes.visible_names(self.cur);
         // L, Cl and Ol mean something only inside the lighting constructs.
         let lighting = self.in_illuminance > 0 || self.in_illuminate > 0;
