@@ -353,7 +353,7 @@ impl Scene<'_> {
         }
         let verts = self.checked(indices(R, (2, "vertices"), m.vertices, ("nvertices", sum(&nverts))), at)?;
         let points = self.checked(points_referenced(R, 2, &verts, params), at)?;
-        let tags = self.checked(subdivision_tags(m, nverts.len()), at)?;
+        let tags = self.checked(subdivision_tags(m, nverts.len(), points), at)?;
         let tags = tags
             .into_iter()
             .filter_map(|t| match t {
@@ -692,7 +692,7 @@ fn curve_segments(n: u64, cubic: bool, periodic: bool, step: u32) -> u64 {
 /// counts of all of them must agree with `nargs` (else the mesh is
 /// dropped); a tag whose own arguments are wrong, or that Sheen does not
 /// know, is dropped alone.
-fn subdivision_tags(m: &SubdivisionArgs, faces: usize) -> Checked<Vec<Checked<SubdivisionTag>>> {
+fn subdivision_tags(m: &SubdivisionArgs, faces: usize, points: u64) -> Checked<Vec<Checked<SubdivisionTag>>> {
     const R: &str = "SubdivisionMesh";
     if m.nargs.len() != 2 * m.tags.len() {
         return Err((
@@ -735,35 +735,46 @@ fn subdivision_tags(m: &SubdivisionArgs, faces: usize) -> Checked<Vec<Checked<Su
         };
         i += ni;
         f += nf;
-        tags.push(check_tag(tag, faces));
+        tags.push(check_tag(tag, faces, points));
     }
     Ok(tags)
 }
 
-/// One tag's arguments against what its name needs.
-fn check_tag(tag: SubdivisionTag, faces: usize) -> Checked<SubdivisionTag> {
+/// One tag's arguments against what its name needs: the faces and
+/// vertices it names must be the mesh's.
+fn check_tag(tag: SubdivisionTag, faces: usize, points: u64) -> Checked<SubdivisionTag> {
     let (ni, nf) = (tag.ints.len(), tag.floats.len());
-    let problem = match tag.name.as_str() {
-        "hole" if nf != 0 => Some("face indices and no floats".to_string()),
+    let name = tag.name.as_str();
+    let needs = |needs: &str| {
+        format!("the `{name}` tag of this `SubdivisionMesh` needs {needs}, not {ni} integers and {nf} floats; ignoring it")
+    };
+    let names = |(one, many): (&str, &str), i: i32, count: u64| {
+        let what = if count == 1 { one } else { many };
+        format!("the `{name}` tag of this `SubdivisionMesh` names {one} {i}, but the mesh has {count} {what}; ignoring it")
+    };
+    let problem = match name {
+        "hole" if nf != 0 => Some(needs("face indices and no floats")),
         "hole" => tag
             .ints
             .iter()
             .find(|&&i| i < 0 || i as usize >= faces)
-            .map(|i| format!("face indices below {faces}, not {i}")),
-        "crease" if ni < 2 || nf != 1 => Some("at least 2 vertex indices and 1 sharpness".to_string()),
+            .map(|&i| names(("face", "faces"), i, faces as u64)),
+        "crease" if ni < 2 || nf != 1 => Some(needs("at least 2 vertex indices and 1 sharpness")),
         "corner" if ni < 1 || (nf != 1 && nf != ni) => {
-            Some("vertex indices and 1 sharpness (or one per vertex)".to_string())
+            Some(needs("vertex indices and 1 sharpness (or one per vertex)"))
         }
-        "interpolateboundary" if ni > 1 || nf != 0 => Some("at most 1 integer and no floats".to_string()),
-        "facevaryinginterpolateboundary" if ni != 1 || nf != 0 => Some("1 integer and no floats".to_string()),
-        "crease" | "corner" | "interpolateboundary" | "facevaryinginterpolateboundary" => None,
+        "crease" | "corner" => tag
+            .ints
+            .iter()
+            .find(|&&i| i < 0 || i as u64 >= points)
+            .map(|&i| names(("vertex", "vertices"), i, points)),
+        "interpolateboundary" if ni > 1 || nf != 0 => Some(needs("at most 1 integer and no floats")),
+        "facevaryinginterpolateboundary" if ni != 1 || nf != 0 => Some(needs("1 integer and no floats")),
+        "interpolateboundary" | "facevaryinginterpolateboundary" => None,
         other => return Err((3, format!("unknown subdivision tag `{other}`; ignoring it"))),
     };
     match problem {
-        Some(needs) => Err((3, format!(
-            "the `{}` tag of this `SubdivisionMesh` needs {needs}, not {ni} integers and {nf} floats; ignoring it",
-            tag.name
-        ))),
+        Some(message) => Err((3, message)),
         None => Ok(tag),
     }
 }

@@ -422,9 +422,25 @@ fn a_bad_tag_drops_the_tag_only() {
     assert_eq!(
         errors,
         [
-            "error: the `hole` tag of this `SubdivisionMesh` needs face indices below 1, not 5, not 1 integers and 0 floats; ignoring it",
+            "error: the `hole` tag of this `SubdivisionMesh` names face 5, but the mesh has 1 face; ignoring it",
             "error: unknown subdivision tag `smooth`; ignoring it",
             "error: the `crease` tag of this `SubdivisionMesh` needs at least 2 vertex indices and 1 sharpness, not 1 integers and 1 floats; ignoring it",
+        ]
+    );
+    // Creases and corners on vertices the mesh does not have (they were
+    // kept without a word).
+    let (frames, diags) = run(
+        "WorldBegin SubdivisionMesh \"catmull-clark\" [3] [0 1 2] [\"corner\" \"crease\" \"corner\"] [1 1 2 1 1 1] [77 0 3 -1] [1 2 3] \"P\" [0 0 0 1 0 0 1 1 0] WorldEnd",
+    );
+    let Geometry::SubdivisionMesh { tags, .. } = &frames[0].primitives[0].geometry else { panic!() };
+    assert!(tags.is_empty());
+    let errors: Vec<&str> = diags.lines().filter(|l| l.starts_with("error")).collect();
+    assert_eq!(
+        errors,
+        [
+            "error: the `corner` tag of this `SubdivisionMesh` names vertex 77, but the mesh has 3 vertices; ignoring it",
+            "error: the `crease` tag of this `SubdivisionMesh` names vertex 3, but the mesh has 3 vertices; ignoring it",
+            "error: the `corner` tag of this `SubdivisionMesh` names vertex -1, but the mesh has 3 vertices; ignoring it",
         ]
     );
 }
