@@ -155,6 +155,10 @@ impl<'a> Lower<'a> {
     }
 
     fn unknown_function(&mut self, name: &ast::Ident) {
+        // Once per name: every call of a missing plug-in is the same mistake.
+        if !self.warned.insert(format!("no function {}", name.name)) {
+            return;
+        }
         let mut names: Vec<String> = builtins::table()
             .iter()
             .filter(|b| !b.name.starts_with("__"))
