@@ -1,12 +1,17 @@
 //! `Points` (rib.md §8.9): each point a disc of diameter "width" (or
-//! "constantwidth") facing the eye. A disc is a regular octagon of four
-//! micropolygons whose corners are placed so that it covers exactly the
-//! disc's area. A disc is shaded once: all nine of its points are shaded
-//! at its centre with the point's own values and no derivatives (du = dv
-//! = 0), then spread over the octagon. Many discs share one grid — rows of
-//! points that are not numbers between them kill the micropolygons that
-//! would join them — and the points are sorted along a space-filling curve
-//! so that the discs of one grid lie together.
+//! "constantwidth") facing the eye. A disc is a (2m + 1)² block of grid
+//! points laid out in m concentric rings: ring k holds 8k points evenly
+//! around a circle of radius k/m of the corner radius, so the disc's edge
+//! is a regular 8m-gon whose corners are placed so that it covers exactly
+//! the disc's area. m is 1 (an octagon of four micropolygons) for small
+//! discs and grows with the largest disc's size on screen in a grid, so
+//! that large points stay round (the edge strays less than a quarter
+//! pixel from the circle). A disc is shaded once: all its points are
+//! shaded at its centre with the point's own values and no derivatives
+//! (du = dv = 0), then spread over the polygon. Many discs share one grid —
+//! rows of points that are not numbers between them kill the micropolygons
+//! that would join them — and the points are sorted along a space-filling
+//! curve so that the discs of one grid lie together.
 
 use crate::surface::{Dicing, Place, Seams, Surface, View};
 use crate::vars::{write_var, Class, Counts, Spaces, Target, Vars};
@@ -15,13 +20,13 @@ use sheen_scene::PrimVars;
 use sheen_shade::{Global, Grid};
 use std::sync::Arc;
 
-/// Grid rows per disc, with the separating row.
-const ROWS: usize = 4;
+/// The most rings of a disc.
+const MAX_RINGS: usize = 8;
 
 struct PointSet {
     /// Camera-space centres, in the order points are batched.
     centres: Vec<Vec3>,
-    /// The octagons' corner radii (camera space): one, or one per point.
+    /// The discs' radii (camera space): one, or one per point.
     radii: Vec<f32>,
     /// Each batched point's number in the request (for its variables).
     index: Vec<u32>,
@@ -36,9 +41,16 @@ struct PointBatch {
     last: usize,
 }
 
-/// An octagon of corner radius R covers 2√2 R²: R for a disc of radius r.
-fn corner_radius(r: f32) -> f32 {
-    r * (std::f32::consts::PI / (2.0 * std::f32::consts::SQRT_2)).sqrt()
+/// A regular 8m-gon of corner radius R covers 4m·sin(π/4m)·R²: R for a
+/// disc of radius r (m = 1, an octagon: 2√2 R²).
+fn corner_radius(r: f32, rings: usize) -> f32 {
+    let n = 8.0 * rings as f32;
+    r * (2.0 * std::f32::consts::PI / (n * (2.0 * std::f32::consts::PI / n).sin())).sqrt()
+}
+
+/// Grid rows per disc of `rings` rings, with the separating row.
+fn rows(rings: usize) -> usize {
+    2 * rings + 2
 }
 
 /// Checks a `Points` request and builds its points.
@@ -85,9 +97,9 @@ pub(crate) fn build(
     sort_along_space(&mut index, &camera);
     let centres = index.iter().map(|&k| camera[k as usize]).collect();
     let radii = if diameters.len() == 1 {
-        vec![corner_radius(0.5 * diameters[0] * scale)]
+        vec![0.5 * diameters[0] * scale]
     } else {
-        index.iter().map(|&k| corner_radius(0.5 * diameters[k as usize] * scale)).collect()
+        index.iter().map(|&k| 0.5 * diameters[k as usize] * scale).collect()
     };
     let last = index.len();
     let set = Arc::new(PointSet { centres, radii, index, vars, orthographic });
@@ -123,9 +135,26 @@ impl PointBatch {
         r[k.min(r.len() - 1)]
     }
 
-    /// The point whose disc grid row j belongs to.
-    fn point_of_row(&self, j: usize) -> usize {
-        (self.first + j / ROWS).min(self.last - 1)
+    /// The point whose disc grid row j belongs to (discs of `rings`).
+    fn point_of_row(&self, j: usize, rings: usize) -> usize {
+        (self.first + j / rows(rings)).min(self.last - 1)
+    }
+
+    /// The rings the batch's discs get: enough that a regular 8m-gon
+    /// strays less than a quarter pixel from the largest disc's circle
+    /// (its sagitta R·(π/8m)²/2), and that one disc fits in a grid.
+    fn rings(&self, view: &View) -> usize {
+        let camera = view.camera;
+        let mut largest = 0.0f32;
+        for k in self.first..self.last {
+            let (c, r) = (self.set.centres[k], self.radius(k));
+            if let (Some(a), Some(b)) = (camera.project(c), camera.project(c + Vec3::new(r, 0.0, 0.0))) {
+                largest = largest.max(((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt());
+            }
+        }
+        let wanted = (std::f32::consts::PI / 8.0 * (2.0 * largest).sqrt()).ceil();
+        let fit = ((view.grid_size as f32).sqrt() / 2.0).floor().max(1.0);
+        (wanted.clamp(1.0, MAX_RINGS as f32).min(fit)) as usize
     }
 
     /// The directions across (right, up) a point's disc, and toward it
@@ -138,10 +167,10 @@ impl PointBatch {
         [right, toward.cross(right), toward]
     }
 
-    /// The most discs one grid holds: each takes two micropolygons per row
-    /// over its rows.
-    fn per_grid(grid_size: usize) -> usize {
-        ((grid_size / 2 + 2) / ROWS).max(1)
+    /// The most discs of `rings` one grid holds: each takes 2·rings
+    /// micropolygons per row over its rows.
+    fn per_grid(grid_size: usize, rings: usize) -> usize {
+        ((grid_size / (2 * rings) + 2) / rows(rings)).max(1)
     }
 }
 
@@ -152,15 +181,22 @@ impl Surface for PointBatch {
             return Bound3::new(Vec3::new(0.0, 0.0, -1e30), Vec3::new(0.0, 0.0, -1e30));
         }
         (self.first..self.last).fold(Bound3::EMPTY, |b, k| {
-            let (c, r) = (self.set.centres[k], self.radius(k));
+            // The octagon's corners reach furthest.
+            let (c, r) = (self.set.centres[k], corner_radius(self.radius(k), 1));
             b.union(&Bound3::new(c - Vec3::splat(r), c + Vec3::splat(r)))
         })
     }
 
     fn dicing(&self, view: &View) -> Option<Dicing> {
         let count = self.last - self.first;
-        let fits = count <= Self::per_grid(view.grid_size);
-        Some(Dicing { nu: 2, nv: (ROWS * count).saturating_sub(2).max(1), fits, split_u: true })
+        let rings = if view.behind_eye { 1 } else { self.rings(view) };
+        let fits = count <= Self::per_grid(view.grid_size, rings);
+        Some(Dicing {
+            nu: 2 * rings,
+            nv: (rows(rings) * count).saturating_sub(2).max(1),
+            fits,
+            split_u: true,
+        })
     }
 
     fn split(&self, _: bool) -> [Box<dyn Surface>; 2] {
@@ -175,20 +211,22 @@ impl Surface for PointBatch {
     /// the point's one colour); `finish` spreads them over the disc.
     fn dice(&self, nu: usize, nv: usize, _: f32, grid: &mut Grid) {
         let columns = nu + 1;
+        let rings = (nu / 2).max(1);
+        let (per_disc, across) = (rows(rings), (2 * rings) as f32);
         for j in 0..=nv {
-            let k = self.point_of_row(j);
-            let (c, radius) = (self.set.centres[k], self.radius(k));
+            let k = self.point_of_row(j, rings);
+            let (c, radius) = (self.set.centres[k], corner_radius(self.radius(k), rings));
             let [right, up, toward] = self.frame(k);
             for i in 0..columns {
                 let at = j * columns + i;
-                let p = if j % ROWS == ROWS - 1 { Vec3::splat(f32::NAN) } else { c };
+                let p = if j % per_disc == per_disc - 1 { Vec3::splat(f32::NAN) } else { c };
                 grid.set3(Global::P, at, p);
                 grid.set3(Global::dPdu, at, right * radius);
                 grid.set3(Global::dPdv, at, up * radius);
                 grid.set3(Global::Ng, at, -toward);
                 grid.set3(Global::N, at, -toward);
-                grid.set1(Global::u, at, 0.5 * i as f32);
-                grid.set1(Global::v, at, 0.5 * (j % ROWS) as f32);
+                grid.set1(Global::u, at, i as f32 / across);
+                grid.set1(Global::v, at, (j % per_disc) as f32 / across);
             }
         }
         grid.fill1(Global::du, 0.0);
@@ -197,7 +235,7 @@ impl Surface for PointBatch {
             let (target, comps) = (&var.target, var.components);
             match var.class {
                 Class::Varying => write_var(grid, target, comps, true, |at, out| {
-                    let k = self.point_of_row(at / columns);
+                    let k = self.point_of_row(at / columns, rings);
                     out.copy_from_slice(var.item(self.set.index[k] as usize))
                 }),
                 _ => write_var(grid, target, comps, false, |_, out| out.copy_from_slice(var.item(0))),
@@ -206,25 +244,42 @@ impl Surface for PointBatch {
     }
 
     /// Moves each disc's points from its (shaded, perhaps displaced)
-    /// centre to the octagon's corners and edge midpoints.
+    /// centre onto its rings: the point (dx, dy) from the block's centre
+    /// lies on ring k = max(|dx|, |dy|), at its place along that square
+    /// ring's 8k points turned into an angle (the corner (k, k) at 45°).
     fn finish(&self, grid: &mut Grid) {
         let columns = grid.nu;
+        let rings = (columns / 2).max(1);
+        let per_disc = rows(rings);
         for j in 0..grid.nv {
-            let r = j % ROWS;
-            if r == ROWS - 1 {
+            let r = j % per_disc;
+            if r == per_disc - 1 {
                 continue;
             }
-            let k = self.point_of_row(j);
+            let k = self.point_of_row(j, rings);
             let [right, up, _] = self.frame(k);
-            let radius = self.radius(k);
+            let radius = corner_radius(self.radius(k), rings);
             for i in 0..columns {
-                let (dx, dy) = (i as f32 - 1.0, r as f32 - 1.0);
-                let len = (dx * dx + dy * dy).sqrt();
-                if len > 0.0 {
-                    let at = j * columns + i;
-                    let p = grid.get3(Global::P, at) + (right * dx + up * dy) * (radius / len);
-                    grid.set3(Global::P, at, p);
+                let (dx, dy) = (i as i32 - rings as i32, r as i32 - rings as i32);
+                let ring = dx.abs().max(dy.abs());
+                if ring == 0 {
+                    continue;
                 }
+                let along = if dx == ring {
+                    dy + ring
+                } else if dy == ring {
+                    3 * ring - dx
+                } else if dx == -ring {
+                    5 * ring - dy
+                } else {
+                    7 * ring + dx
+                };
+                let angle =
+                    std::f32::consts::TAU * along as f32 / (8 * ring) as f32 - std::f32::consts::FRAC_PI_4;
+                let reach = radius * ring as f32 / rings as f32;
+                let at = j * columns + i;
+                let p = grid.get3(Global::P, at) + (right * angle.cos() + up * angle.sin()) * reach;
+                grid.set3(Global::P, at, p);
             }
         }
     }
@@ -258,10 +313,17 @@ mod tests {
         let s = build(&PrimVars { list: vec![p, w, k] }, true, &spaces(Matrix::IDENTITY), &mut vec![])
             .unwrap()
             .unwrap();
-        let camera = crate::testing::orthographic_camera(100, [-2.0, 2.0, -2.0, 2.0]);
+        // Discs at most a pixel across: one ring, octagons.
+        let camera = crate::testing::orthographic_camera(8, [-2.0, 2.0, -2.0, 2.0]);
         let view = View { camera: &camera, behind_eye: false, sqrt_rate: 1.0, grid_size: 256 };
         let d = s.dicing(&view).unwrap();
         assert_eq!((d.nu, d.nv, d.fits), (2, 6, true));
+        // 12.5 pixels in radius: two rings; 250: the most, eight.
+        for (size, rings) in [(100, 2), (2000, 8)] {
+            let camera = crate::testing::orthographic_camera(size, [-2.0, 2.0, -2.0, 2.0]);
+            let view = View { camera: &camera, behind_eye: false, sqrt_rate: 1.0, grid_size: 256 };
+            assert_eq!(s.dicing(&view).unwrap().nu, 2 * rings, "{size}");
+        }
         let mut grid = Grid::new(3, 7);
         s.dice(2, 6, 1.0, &mut grid);
         // Shaded at the centre…
@@ -271,7 +333,7 @@ mod tests {
         for disc in 0..2 {
             let centre = grid.get3(Global::P, disc * 12 + 4);
             let value = kp[disc * 12 + 4];
-            let r = corner_radius(if value == 10.0 { 0.25 } else { 0.5 });
+            let r = corner_radius(if value == 10.0 { 0.25 } else { 0.5 }, 1);
             for (at, &k) in kp.iter().enumerate().skip(disc * 12).take(9) {
                 assert_eq!(k, value);
                 if at != disc * 12 + 4 {

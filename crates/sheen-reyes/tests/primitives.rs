@@ -414,6 +414,34 @@ fn a_point_covers_a_disc_of_its_width() {
 }
 
 #[test]
+fn a_large_point_is_round() {
+    use sheen_scene::VarClass;
+    // 37.7 pixels in radius: every pixel whose centre is a pixel inside the
+    // circle is covered, and every one a pixel outside it is not (an
+    // octagon's edges fell 2.9 pixels short of the circle between corners).
+    let one = Geometry::Points {
+        vars: PrimVars {
+            list: vec![points_var("P", None, vec![0.0; 3]), float_var("width", VarClass::Varying, vec![1.5])],
+        },
+    };
+    let p = primitive(one, Attributes::default(), end_on());
+    let (image, diags) = run(&frame(options(201, 2.0), Projection::Orthographic, vec![p], vec![]));
+    assert!(diags.is_empty(), "{:?}", messages(&diags));
+    let r = 0.75 * 201.0 / 4.0;
+    for y in 0..201 {
+        for x in 0..201 {
+            let d = ((x as f32 + 0.5 - 100.5).powi(2) + (y as f32 + 0.5 - 100.5).powi(2)).sqrt();
+            let a = image.value(x, y, 3);
+            if d < r - 1.0 {
+                assert_eq!(a, 1.0, "({x}, {y}) {d} px from the centre");
+            } else if d > r + 1.0 {
+                assert_eq!(a, 0.0, "({x}, {y}) {d} px from the centre");
+            }
+        }
+    }
+}
+
+#[test]
 fn broken_primitives_warn_and_never_panic() {
     use sheen_scene::{PatchKind, VarClass};
     let nan = f32::NAN;
