@@ -233,6 +233,25 @@ impl Scene<'_> {
         self.add_shape_samples(m, at);
     }
 
+    /// `request` ends a block while a motion block is open inside it: the
+    /// `MotionEnd` was forgotten. One error; the motion block is closed
+    /// there (its first samples are used, as at the end of the stream) and
+    /// the request then does its work, so the blocks around it close as
+    /// written.
+    pub(crate) fn close_motion_before(&mut self, request: &str, at: Loc) {
+        let Some(m) = &mut self.motion else { return };
+        m.ok = false;
+        let begin = m.begin;
+        self.reporter.report(
+            Diagnostic::error(format!(
+                "`{request}` inside a motion block: its `MotionEnd` is missing, so the motion block ends here"
+            ))
+            .at(at.request)
+            .with_secondary(begin, "the motion block begins here"),
+        );
+        self.end_motion(Loc { request: at.request, args: &[] });
+    }
+
     /// At the end of the stream: an open motion block is closed.
     pub(crate) fn finish_motion_at_end(&mut self) {
         if let Some(m) = &self.motion {

@@ -525,9 +525,8 @@ impl Ri for Scene<'_> {
     }
 
     fn frame_end(&mut self, at: Loc) {
-        if !self.refused_in_motion("FrameEnd", at) {
-            self.end(BlockKind::Frame, at);
-        }
+        self.close_motion_before("FrameEnd", at);
+        self.end(BlockKind::Frame, at);
     }
 
     fn world_begin(&mut self, at: Loc) {
@@ -537,9 +536,8 @@ impl Ri for Scene<'_> {
     }
 
     fn world_end(&mut self, at: Loc) {
-        if !self.refused_in_motion("WorldEnd", at) {
-            self.end(BlockKind::World, at);
-        }
+        self.close_motion_before("WorldEnd", at);
+        self.end(BlockKind::World, at);
     }
 
     fn attribute_begin(&mut self, at: Loc) {
@@ -549,9 +547,8 @@ impl Ri for Scene<'_> {
     }
 
     fn attribute_end(&mut self, at: Loc) {
-        if !self.refused_in_motion("AttributeEnd", at) {
-            self.end(BlockKind::Attribute, at);
-        }
+        self.close_motion_before("AttributeEnd", at);
+        self.end(BlockKind::Attribute, at);
     }
 
     fn transform_begin(&mut self, at: Loc) {
@@ -561,9 +558,8 @@ impl Ri for Scene<'_> {
     }
 
     fn transform_end(&mut self, at: Loc) {
-        if !self.refused_in_motion("TransformEnd", at) {
-            self.end(BlockKind::Transform, at);
-        }
+        self.close_motion_before("TransformEnd", at);
+        self.end(BlockKind::Transform, at);
     }
 
     fn solid_begin(&mut self, operation: &str, at: Loc) {

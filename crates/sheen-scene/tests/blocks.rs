@@ -128,6 +128,26 @@ fn motion_block_mistakes_take_the_first_sample() {
     let (frames, diags) = run("WorldBegin MotionBegin [0 1] Translate 1 0 0");
     assert_eq!(origin(&frames[0].camera.world_to_camera), Vec3::ZERO);
     assert_eq!(errors_and_warnings(&diags)[0], "error: this `MotionBegin` is never closed by a `MotionEnd`");
+    // A `MotionEnd` forgotten before the end of a block is one error there;
+    // the block (and the world) still close where the file says.
+    for end in ["AttributeEnd", "TransformEnd"] {
+        let begin = end.replace("End", "Begin");
+        let (frames, diags) = run(&format!(
+            "WorldBegin {begin} MotionBegin [0 1] Sphere 1 -1 1 360 {end} Color 1 0 0 Disk 0 1 360 WorldEnd"
+        ));
+        let p = &frames[0].primitives;
+        assert_eq!(p.len(), 2, "{end}");
+        assert_eq!(
+            errors_and_warnings(&diags),
+            [format!("error: `{end}` inside a motion block: its `MotionEnd` is missing, so the motion block ends here")]
+        );
+    }
+    let (frames, diags) = run("WorldBegin MotionBegin [0 1] Sphere 1 -1 1 360 WorldEnd");
+    assert_eq!(frames[0].primitives.len(), 1);
+    assert_eq!(
+        errors_and_warnings(&diags),
+        ["error: `WorldEnd` inside a motion block: its `MotionEnd` is missing, so the motion block ends here"]
+    );
 }
 
 #[test]
