@@ -43,6 +43,12 @@ impl Format {
 
 /// Writes `image` to `path`, atomically (temporary file, then rename).
 pub fn write(image: &RenderedImage, format: Format, path: &Path) -> Result<(), String> {
+    if path.as_os_str().is_empty() {
+        return Err("the display gives no file name".into());
+    }
+    if path.is_dir() {
+        return Err("that is a directory; give the display the name of a file".into());
+    }
     let tmp = temporary_name(path);
     let result = File::create(&tmp).map_err(|e| e.to_string()).and_then(|f| {
         let mut w = BufWriter::new(f);

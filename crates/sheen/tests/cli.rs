@@ -269,3 +269,22 @@ fn compiled_shaders_are_kept_between_renders() {
     assert_eq!(stderr(&third), "");
     assert_eq!(std::fs::read_dir(dir.join("shader-cache")).unwrap().count(), 2);
 }
+
+#[test]
+fn a_display_named_for_a_directory_or_nothing_says_so_and_writes_nothing() {
+    let dir = scratch("display-dir");
+    for (name, why) in [
+        (".", "that is a directory; give the display the name of a file"),
+        ("", "the display gives no file name"),
+    ] {
+        std::fs::write(dir.join("s.rib"), SCENE.replace("out.png", name)).unwrap();
+        let o = sheen(&dir, &["render", "s.rib"]);
+        assert_eq!(o.status.code(), Some(1));
+        let expected = format!(
+            "error: cannot write the image {name}: {why}\n  --> s.rib:2:1\n  |\n2 | Display \"{name}\" \"png\" \"rgba\"\n  | ^^^^^^^\n\n1 error, 0 warnings\n"
+        );
+        assert_eq!(stderr(&o), expected);
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(left, vec![std::ffi::OsString::from("s.rib")], "{name:?}");
+    }
+}
