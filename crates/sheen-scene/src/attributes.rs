@@ -25,7 +25,10 @@ impl Scene<'_> {
                     }
                     None => Some("one string"),
                 },
-                ("displacementbound", "sphere") => match one_number {
+                // `"bound" "displacement"` is the PRMan 3 spelling (the
+                // RenderMan Companion's): the same radius, in the space
+                // `"displacementbound"` has (object by default).
+                ("displacementbound", "sphere") | ("bound", "displacement") => match one_number {
                     Some(r) if r >= 0.0 => {
                         let a = self.attrs();
                         let space =

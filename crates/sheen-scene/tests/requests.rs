@@ -158,6 +158,11 @@ fn named_attributes() {
         attributes("Attribute \"displacementbound\" \"sphere\" 2").displacement_bound,
         Some((2.0, "object".into()))
     );
+    // PRMan 3's spelling, as the RenderMan Companion's scenes write it.
+    assert_eq!(
+        attributes("Attribute \"bound\" \"displacement\" 0.1").displacement_bound,
+        Some((0.1, "object".into()))
+    );
     for (body, message) in [
         ("Attribute \"identifier\" \"name\" 3", "error: `identifier` `name` needs one string"),
         (
