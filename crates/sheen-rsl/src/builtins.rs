@@ -364,6 +364,10 @@ const ROWS: &[Row] = &[
     ("indirectdiffuse", "c(s,n)", "indirectdiffuse", V, NONE, false),
     ("indirectdiffuse", "c(s,n,?*)", "indirectdiffuse", V, NONE, false),
     ("rayinfo", "f(s,&?)", "rayinfo", A, NONE, false),
+    // BMRT's: the depth of the ray being shaded, and whether it is a shadow
+    // ray. Sheen shades only camera rays (rayinfo's depth 0, type "camera").
+    ("raylevel", "f()", "raylevel", A, NONE, false),
+    ("isshadowray", "f()", "isshadowray", A, NONE, false),
     ("photonmap", "c(s,p,n)", "photonmap", V, NONE, false),
     // PRMan's and BMRT's caustic(P, N): the caustic photon map the
     // attribute names, looked up at P.

@@ -430,3 +430,19 @@ fn an_explicit_cast_turns_a_normal_into_a_colour_and_back() {
         "#,
     );
 }
+
+#[test]
+fn bmrts_raylevel_and_isshadowray_are_built_in() {
+    // BMRT's fjs_fisheyelens.sl: `if (raylevel() > 0)`.
+    clean(
+        r#"
+        surface lens(float scale = 1)
+        {
+            if (raylevel() > 0 || isshadowray() != 0)
+                Ci = 0;
+            else
+                Ci = scale;
+        }
+        "#,
+    );
+}

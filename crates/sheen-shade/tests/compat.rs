@@ -208,3 +208,10 @@ fn casting_a_point_to_a_colour_copies_its_components() {
     let ci = surface("surface t() { point p = point(s, 2 * s, 3); color c = color(p); Ci = comp(c, 0) + comp(color(vector(c)), 1) * 10; }");
     assert_eq!(ci, [0.0, 21.0, 42.0, 63.0]);
 }
+
+#[test]
+fn raylevel_and_isshadowray_say_a_camera_ray() {
+    // Sheen shades camera rays only, as rayinfo("depth") says.
+    let ci = surface("surface t() { float d = -1; rayinfo(\"depth\", d); Ci = 1 + raylevel() * 10 + isshadowray() * 100 + d * 1000; }");
+    assert_eq!(ci, [1.0; 4]);
+}

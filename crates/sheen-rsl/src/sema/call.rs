@@ -414,24 +414,13 @@ impl<'a> Lower<'a> {
     }
 }
 
-/// How well the arguments fit a built-in overload, or `None`.
-/// Functions of other renderers' languages that shaders call, with the
-/// standard way to write them.
 /// PRMan's (RSL 2.0) functions on resizable arrays (`float a[]` with no
 /// list), which Sheen does not have.
 const RESIZABLE_ARRAY_FUNCTIONS: &[&str] = &["push", "pop", "resize", "reserve"];
 
+/// Functions of other renderers' languages that shaders call, with the
+/// standard way to write them.
 const OTHER_RENDERERS: &[(&str, &str)] = &[
-    (
-        "raylevel",
-        "`raylevel()` is BMRT's; the standard form is `rayinfo(\"depth\", d)`, which stores the depth of the \
-         ray in the float d",
-    ),
-    (
-        "isshadowray",
-        "`isshadowray()` is BMRT's; the standard form is `rayinfo(\"type\", t)`, which stores the kind of \
-         ray in the string t (\"transmission\" for a shadow ray)",
-    ),
     ("fulltrace", "`fulltrace()` is BMRT's; the standard form is `trace(from, dir)`"),
     (
         "visibility",
@@ -440,6 +429,7 @@ const OTHER_RENDERERS: &[(&str, &str)] = &[
     ),
 ];
 
+/// How well the arguments fit a built-in overload, or `None`.
 fn builtin_cost(b: &Builtin, args: &[Arg]) -> Option<u32> {
     let arity_ok = if b.variadic { args.len() >= b.args.len() } else { args.len() == b.args.len() };
     if !arity_ok || (b.args.is_empty() && !args.is_empty()) {

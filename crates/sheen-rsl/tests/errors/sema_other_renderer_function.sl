@@ -1,7 +1,5 @@
 surface lens(float scale = 1)
 {
-    if (raylevel() > 0)
-        Ci = 0;
-    else
-        Ci = scale;
+    color seen = visibility(P, point "camera" (0, 0, 0));
+    Ci = scale * seen;
 }

@@ -28,6 +28,12 @@ pub(super) fn lookup(imp: &str) -> Option<BuiltinFn> {
             )
         },
         "rayinfo" => rayinfo,
+        // BMRT's raylevel() and isshadowray(): a camera ray, depth 0.
+        "raylevel" | "isshadowray" => |_, rf, _, d| {
+            if let Some(d) = d {
+                rf.f[d as usize].fill(0.0);
+            }
+        },
         "shadingnormal" => shadingnormal,
         "no_volume" => |_, rf, _, d| {
             if let Some(d) = d {
