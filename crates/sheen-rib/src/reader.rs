@@ -486,7 +486,10 @@ impl Reader {
     /// Enters `source` for reading at `at`, unless that would be a cycle or
     /// nest too deep (reported).
     fn enter(&mut self, source: Source, at: Span, cx: &Context) -> bool {
-        let problem = if self.open.contains(&source) {
+        // A program's output may ask for the same program again (a
+        // recursive procedural): only the depth stops it.
+        let cycle = !matches!(source, Source::Bytes(_)) && self.open.contains(&source);
+        let problem = if cycle {
             let chain: Vec<String> = self
                 .open
                 .iter()

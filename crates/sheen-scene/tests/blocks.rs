@@ -389,6 +389,39 @@ fn run_program_answers_each_request_with_rib() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+#[test]
+fn a_run_program_helper_may_ask_for_itself_again() {
+    // A recursive procedural: each answer asks the same helper for the next
+    // level (this was refused as reading the program "inside itself").
+    let dir = files(
+        "recursive",
+        &[(
+            "grow.sh",
+            "#!/bin/sh\nwhile read detail level; do\n  if [ \"$level\" -lt 3 ]; then\n    echo \"Sphere 1 -1 1 360 Procedural \\\"RunProgram\\\" [\\\"/bin/sh $0\\\" \\\"$((level+1))\\\"] [-1 1 -1 1 1 2]\"\n  fi\n  printf '\\377'\ndone\n",
+        )],
+    );
+    let script = dir.join("grow.sh").display().to_string();
+    let (frames, diags) = run(&format!(
+        "WorldBegin Procedural \"RunProgram\" [\"/bin/sh {script}\" \"0\"] [-1 1 -1 1 1 2] WorldEnd"
+    ));
+    assert_eq!(diags, "");
+    assert_eq!(frames[0].primitives.len(), 3);
+    // One that never stops is stopped by the depth, once.
+    std::fs::write(
+        dir.join("grow.sh"),
+        "#!/bin/sh\nwhile read detail level; do\n  echo \"Procedural \\\"RunProgram\\\" [\\\"/bin/sh $0\\\" \\\"x\\\"] [-1 1 -1 1 1 2]\"\n  printf '\\377'\ndone\n",
+    )
+    .unwrap();
+    let (_, diags) = run(&format!(
+        "WorldBegin Procedural \"RunProgram\" [\"/bin/sh {script}\" \"0\"] [-1 1 -1 1 1 2] WorldEnd"
+    ));
+    assert_eq!(
+        errors_and_warnings(&diags),
+        [format!("error: archives and objects are read more than 40 deep here; skipping `/bin/sh {script}`")]
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[cfg(unix)]
 #[test]
 fn run_program_finds_its_helper_on_the_procedural_search_path() {
