@@ -112,7 +112,15 @@ impl Outputs {
             let has_depth = channels.iter().any(|(c, _)| *c == Channel::Depth);
             let is_colour = channels.iter().all(|(c, _)| matches!(c, Channel::Rgba(_)));
             out.needs_depth |= has_depth;
-            let imaging = display_imaging(d, colour, is_colour, has_depth, reporter);
+            let mut imaging = display_imaging(d, colour, is_colour, has_depth, reporter);
+            // `Quantize "name"` for the variable, when the display gives none.
+            let variable = d.mode.split_whitespace().last().unwrap_or("");
+            if let Some((_, q)) = frame.options.aov_quantize.iter().find(|(n, _)| n == variable) {
+                if !is_colour && !has_depth && d.quantize.is_none() {
+                    let dither = if d.dither.is_some() { imaging.quantize.dither } else { q.dither };
+                    imaging.quantize = Quantize { dither, ..*q };
+                }
+            }
             let (channels, names) = channels.into_iter().unzip();
             out.list.push(Output { display: d.clone(), channels, names, imaging });
         }

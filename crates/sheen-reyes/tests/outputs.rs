@@ -296,3 +296,26 @@ fn the_background_imager_lays_the_image_over_a_partly_covering_background() {
         }
     }
 }
+
+#[test]
+fn quantize_for_an_output_variable_quantizes_its_displays() {
+    // Aqsis's AOV example: `Quantize "Cs" 255 0 255 0` makes the "Cs"
+    // display 8-bit; a display with its own "quantize" keeps that, and
+    // other variables stay floats.
+    let mut f =
+        sphere_frame(Attributes { color: Color::new(0.2, 0.4, 0.8), ..Attributes::default() }, vec![]);
+    f.options.aov_quantize = vec![("Cs".into(), Quantize { one: 255.0, min: 0.0, max: 255.0, dither: 0.0 })];
+    f.options.displays = vec![
+        display("cs.tif", "Cs"),
+        Display { quantize: Some([0.0, 1000.0, 0.0, 1000.0]), ..display("own.tif", "color Cs") },
+        display("n.tif", "N"),
+    ];
+    let (out, diags) = run(&f);
+    assert!(diags.is_empty(), "{:?}", messages(&diags));
+    let ones: Vec<f32> = out.images.iter().map(|i| i.quantize_one).collect();
+    assert_eq!(ones, [255.0, 1000.0, 0.0]);
+    // The centre of the sphere, fully covered: Cs rounded to 255ths.
+    let centre = &out.images[0];
+    let got: Vec<f32> = (0..3).map(|c| centre.value(centre.width / 2, centre.height / 2, c)).collect();
+    assert_eq!(got, [51.0, 102.0, 204.0]);
+}

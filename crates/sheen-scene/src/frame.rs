@@ -123,6 +123,9 @@ pub struct Options {
     pub quantize: Quantize,
     /// `Quantize "z"`; `one == 0` (the default) writes depth as floats.
     pub depth_quantize: Quantize,
+    /// `Quantize "name"` for an output variable (Aqsis): the quantization of
+    /// the displays of that variable that give none of their own, by name.
+    pub aov_quantize: Vec<(String, Quantize)>,
     /// Every display, in request order; empty means the default display.
     pub displays: Vec<Display>,
     /// `Hider "hidden" "jitter"`: jittered sample positions (default on).
@@ -194,6 +197,7 @@ impl Default for Options {
             exposure: (1.0, 1.0),
             quantize: Quantize { one: 255.0, min: 0.0, max: 255.0, dither: 0.5 },
             depth_quantize: Quantize { one: 0.0, min: 0.0, max: 0.0, dither: 0.0 },
+            aov_quantize: Vec::new(),
             displays: vec![],
             jitter: true,
             grid_size: 256,

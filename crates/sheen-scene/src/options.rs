@@ -380,15 +380,23 @@ impl Scene<'_> {
         if !self.option_allowed("Quantize", at) || self.refused_in_motion("Quantize", at) {
             return;
         }
-        let o = &mut self.options.options;
-        let target = match kind {
-            "rgba" | "rgb" => &mut o.quantize,
-            "z" => &mut o.depth_quantize,
-            other => {
-                self.warn(format!("unknown quantizer `{other}`; expected \"rgba\" or \"z\""), at.arg(0));
-                return;
-            }
-        };
+        // Any other name is an output variable's (Aqsis: `Quantize "Cs"`),
+        // perhaps written with its type as a display mode is ("float myval").
+        const TYPE_WORDS: [&str; 9] =
+            ["varying", "uniform", "float", "color", "point", "vector", "normal", "hpoint", "integer"];
+        let words: Vec<&str> = kind.split_whitespace().collect();
+        let variable = words.last().copied().unwrap_or("");
+        let is_name = !variable.is_empty()
+            && variable.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            && !variable.starts_with(|c: char| c.is_ascii_digit())
+            && words[..words.len() - 1].iter().all(|w| TYPE_WORDS.contains(w));
+        if !matches!(kind, "rgba" | "rgb" | "z") && !is_name {
+            self.warn(
+                format!("unknown quantizer `{kind}`; expected \"rgba\", \"z\" or an output variable's name"),
+                at.arg(0),
+            );
+            return;
+        }
         if min > max {
             self.error(format!("`Quantize` min ({min}) is above max ({max})"), at.arg(2));
             return;
@@ -397,7 +405,16 @@ impl Scene<'_> {
             self.error(format!("`Quantize` one must not be negative, not {one}"), at.arg(1));
             return;
         }
-        *target = Quantize { one: one as f32, min: min as f32, max: max as f32, dither: dither.max(0.0) };
+        let q = Quantize { one: one as f32, min: min as f32, max: max as f32, dither: dither.max(0.0) };
+        let o = &mut self.options.options;
+        match kind {
+            "rgba" | "rgb" => o.quantize = q,
+            "z" => o.depth_quantize = q,
+            _ => match o.aov_quantize.iter_mut().find(|(n, _)| n == variable) {
+                Some(entry) => entry.1 = q,
+                None => o.aov_quantize.push((variable.to_string(), q)),
+            },
+        }
     }
 
     pub(crate) fn add_display(&mut self, name: &str, driver: &str, mode: &str, params: &ParamList, at: Loc) {

@@ -212,6 +212,23 @@ fn named_options() {
 }
 
 #[test]
+fn quantize_names_an_output_variable_too() {
+    // Aqsis's AOV example quantizes its "Cs" display so.
+    let (frames, diags) =
+        run("Quantize \"Cs\" 255 0 255 0 Quantize \"float myval\" 1023 0 1023 0.5 WorldBegin WorldEnd");
+    assert_eq!(diags, "");
+    let q = |one: f32, dither: f32| Quantize { one, min: 0.0, max: one, dither };
+    assert_eq!(
+        frames[0].options.aov_quantize,
+        [("Cs".to_string(), q(255.0, 0.0)), ("myval".to_string(), q(1023.0, 0.5))]
+    );
+    assert_eq!(
+        first_diagnostic("Quantize \"no such\" 255 0 255 0"),
+        "warning: unknown quantizer `no such`; expected \"rgba\", \"z\" or an output variable's name"
+    );
+}
+
+#[test]
 fn search_path_variables_are_user_options_first() {
     // RenderMan for Maya sets `Option "user" "string RMSPROJ"` and then
     // writes `${RMSPROJ}` into its search paths.
