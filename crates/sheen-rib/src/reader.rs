@@ -693,10 +693,18 @@ impl Reader {
             }
         } else {
             if let Some(extra) = items.get(i) {
-                return report_arg_error(ArgError::Wrong(
+                report_arg_error(ArgError::Wrong(
                     extra.span,
                     format!("`{}` has more arguments than it takes", def.name),
                 ));
+                // A request of no arguments (`AttributeBegin`, `WorldEnd` …)
+                // is still carried out: what follows it is most likely the
+                // rest of a request whose name was lost, and skipping a
+                // block's beginning or end would unbalance every block
+                // after it.
+                if !def.args.is_empty() {
+                    return;
+                }
             }
             ParamList::default()
         };
@@ -765,6 +773,38 @@ impl Reader {
             StreamRequest::Procedural => {
                 let include = &mut Includer { reader: self, cx };
                 ri.procedural(call.str(0), call.strings(1), call.floats(2), loc, include)
+            }
+            StreamRequest::Procedural2 => {
+                // The one generator that is RIB: a delayed archive, read as
+                // `Procedural "DelayedReadArchive"` is.
+                let generator = call.str(0);
+                let filename = call.params.get("filename").and_then(|p| p.values.string(0));
+                let bound = call.params.get("bound").and_then(|p| p.values.to_floats());
+                match (generator, filename) {
+                    ("DelayedReadArchive2", Some(filename)) => {
+                        let bound = match bound.as_deref() {
+                            Some(&[a, b, c, d, e, f]) => [a, b, c, d, e, f],
+                            _ => [-1e30, 1e30, -1e30, 1e30, -1e30, 1e30],
+                        };
+                        let include = &mut Includer { reader: self, cx };
+                        ri.procedural("DelayedReadArchive", &[filename.to_string()], bound, loc, include)
+                    }
+                    ("DelayedReadArchive2", None) => cx.reporter.report(
+                        Diagnostic::error(
+                            "`Procedural2 \"DelayedReadArchive2\"` needs a \"string filename\"",
+                        )
+                        .at(loc.request),
+                    ),
+                    _ => {
+                        if self.warned_unknown.insert(format!("Procedural2 {generator}")) {
+                            let message = format!(
+                                "`Procedural2` generator `{generator}` is not supported (only \"DelayedReadArchive2\"); \
+                                 ignoring it"
+                            );
+                            cx.reporter.report(Diagnostic::warning(message).at(loc.arg(0)));
+                        }
+                    }
+                }
             }
             StreamRequest::IfBegin => self.active = ri.if_begin(call.str(0), loc),
             StreamRequest::ElseIf => self.active = ri.else_if(call.str(0), loc),

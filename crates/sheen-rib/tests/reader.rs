@@ -332,6 +332,22 @@ fn one_mistake_one_error() {
 }
 
 #[test]
+fn a_request_of_no_arguments_is_carried_out_despite_extra_ones() {
+    // `Translate` lost before its numbers: one error, and the block still
+    // begins (it used to be skipped, so its `AttributeEnd` was a second).
+    let (out, diags) = read("AttributeBegin\n  -1.4 0 0\n  Sides 1\nAttributeEnd\n");
+    assert_eq!(out, "AttributeBegin\nSides 1\nAttributeEnd\n");
+    assert_eq!(diags.matches("error:").count(), 1, "{diags}");
+    assert!(
+        diags.starts_with("error: `AttributeBegin` has more arguments than it takes\n  --> t.rib:2:3\n"),
+        "{diags}"
+    );
+    // A request with arguments of its own is still refused with extras.
+    let (out, _) = read("Sides 1 2\n");
+    assert_eq!(out, "");
+}
+
+#[test]
 fn a_stray_word_inside_an_array_is_one_error() {
     // `e0` for `0`: the array goes on to its `]` (it used to end the array
     // there, and `e0` became an unknown request and `]` an unmatched one).
