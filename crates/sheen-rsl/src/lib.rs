@@ -69,7 +69,8 @@ pub(crate) fn compile_preprocessed(
         return (None, diags);
     }
     let ast = syntax::parse_preprocessed(map, pp, &mut diags);
-    let (program, mut checked) = sema::compile_file(map, &ast, pp.included_from.keys().copied().collect());
+    let (program, mut checked) =
+        sema::compile_file(map, &ast, pp.included_from.keys().copied().collect(), pp.macro_names.clone());
     syntax::add_include_notes(map, pp, &mut checked.list);
     diags.extend(checked);
     // In reading order: parse and type errors interleaved by position.

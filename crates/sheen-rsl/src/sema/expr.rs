@@ -101,6 +101,15 @@ impl<'a> Lower<'a> {
         } else if !sugg.is_empty() {
             let list: Vec<String> = sugg.iter().map(|s| format!("`{s}`")).collect();
             d = d.with_note(format!("did you mean {}?", join_or(&list)));
+        } else {
+            // A header's macro of a near spelling (K-3D's shaders use
+            // MINFILTERWIDTH where their header defines MINFILTWIDTH).
+            let macros = scope::suggestions(name, self.macro_names.iter().cloned());
+            if !macros.is_empty() {
+                let list: Vec<String> = macros.iter().map(|s| format!("`{s}`")).collect();
+                let what = if macros.len() == 1 { "the macro" } else { "one of the macros" };
+                d = d.with_note(format!("did you mean {what} {}?", join_or(&list)));
+            }
         }
         self.report(d);
         None

@@ -32,9 +32,11 @@ pub(crate) fn compile_file(
     map: &SourceMap,
     file: &ast::File,
     included: HashSet<FileId>,
+    macro_names: Vec<String>,
 ) -> (Option<ShaderProgram>, Diagnostics) {
     let mut lower = Lower::new(map);
     lower.included = included;
+    lower.macro_names = macro_names;
     let root = lower.scopes.new_scope(None);
     let mut program = None;
     for item in &file.items {
@@ -127,6 +129,8 @@ pub(crate) struct Lower<'a> {
     in_call: u32,
     /// Files brought in by `#include` (no unused-variable warnings there).
     included: HashSet<FileId>,
+    /// The macros the preprocessor knew at the end (for notes).
+    macro_names: Vec<String>,
     /// The expression being lowered goes into a uniform variable.
     uniform_target: bool,
 }
@@ -168,6 +172,7 @@ impl<'a> Lower<'a> {
             pending_unused: vec![],
             in_call: 0,
             included: HashSet::new(),
+            macro_names: Vec::new(),
             uniform_target: false,
         }
     }

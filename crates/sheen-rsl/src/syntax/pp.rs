@@ -68,6 +68,9 @@ pub(crate) struct Preprocessed {
     pub included_from: HashMap<FileId, Span>,
     /// An `#include` named a file that could not be found (reported).
     pub missing_include: bool,
+    /// The macros defined in the source or its headers when it ended, for
+    /// "did you mean" notes about undeclared names.
+    pub macro_names: Vec<String>,
 }
 
 pub(crate) fn preprocess(
@@ -240,12 +243,19 @@ impl Pp<'_> {
         let quiet = after_junk || self.quiet_next || tokens.last().is_some_and(|t| t.kind == Tok::Error);
         let flags = LINE_START | SPACE_BEFORE | if quiet { AFTER_ERROR } else { 0 };
         tokens.push(Token { kind: Tok::Eof, flags, sym: Sym(0), span: end, expansion: 0 });
+        let macro_names = self
+            .macros
+            .iter()
+            .filter(|(_, m)| m.def.is_some())
+            .map(|(&name, _)| self.interner.get(name).to_string())
+            .collect();
         Preprocessed {
             tokens,
             interner: self.interner,
             expansions: self.expansions,
             included_from: self.included_from,
             missing_include: self.missing_include,
+            macro_names,
         }
     }
 
