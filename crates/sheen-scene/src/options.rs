@@ -23,6 +23,7 @@ impl Scene<'_> {
             return;
         }
         self.begin(BlockKind::World, at.request);
+        self.outside_world = false;
         let world_to_camera = self.state.ctm;
         let camera_to_world = world_to_camera.inverse().unwrap_or_else(|| {
             self.error(

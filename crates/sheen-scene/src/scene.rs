@@ -169,6 +169,9 @@ pub struct Scene<'a> {
     /// Messages that are given once per render (missing shaders, requests
     /// not supported yet).
     pub(crate) said: HashSet<String>,
+    /// Geometry outside a world block was reported (once, until the next
+    /// `WorldBegin`): a `WorldBegin` is probably missing.
+    pub(crate) outside_world: bool,
 }
 
 impl<'a> Scene<'a> {
@@ -212,6 +215,7 @@ impl<'a> Scene<'a> {
             branches: Vec::new(),
             programs: HashMap::new(),
             said: HashSet::new(),
+            outside_world: false,
             produced: HashSet::new(),
         }
     }
@@ -319,9 +323,18 @@ impl<'a> Scene<'a> {
     }
 
     /// Geometry is only legal inside a world block.
-    pub(crate) fn world_for(&self, request: &str, at: Loc) -> bool {
-        if self.world.is_none() {
-            self.error(format!("`{request}` outside a world block is ignored"), at.request);
+    /// Reported once until the next world block: one lost `WorldBegin` is
+    /// one error, not one for every primitive and its `WorldEnd`.
+    pub(crate) fn world_for(&mut self, request: &str, at: Loc) -> bool {
+        if self.world.is_none() && !self.outside_world {
+            self.outside_world = true;
+            self.reporter.report(
+                Diagnostic::error(format!("`{request}` outside a world block is ignored"))
+                    .at(at.request)
+                    .with_note(
+                    "is a `WorldBegin` missing? Geometry up to the next one is ignored without more messages",
+                ),
+            );
         }
         self.world.is_some()
     }
@@ -348,6 +361,10 @@ impl<'a> Scene<'a> {
             .take_while(|b| b.kind != BlockKind::Barrier)
             .position(|b| b.kind == kind);
         let Some(from_top) = found else {
+            // The `WorldBegin` was already missed by the geometry before.
+            if kind == BlockKind::World && std::mem::take(&mut self.outside_world) {
+                return;
+            }
             self.error(
                 format!("`{}` without a matching `{}`; ignoring it", kind.end(), kind.begin()),
                 at.request,

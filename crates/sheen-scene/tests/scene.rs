@@ -445,7 +445,26 @@ fn block_nesting_mistakes() {
          4 | TransformBegin\n  | -------------- not closed\n5 | AttributeEnd\n  | ^^^^^^^^^^^^\n\n\
          error: `Format` is an option and cannot change inside a world block; ignoring it\n  --> t.rib:6:1\n  |\n\
          2 | WorldBegin\n  | ---------- the world block begins here\n  .\n6 | Format 1 1 1\n  | ^^^^^^\n\n\
-         error: `Sphere` outside a world block is ignored\n  --> t.rib:8:1\n  |\n8 | Sphere 1 -1 1 360\n  | ^^^^^^\n\n"
+         error: `Sphere` outside a world block is ignored\n  --> t.rib:8:1\n  |\n8 | Sphere 1 -1 1 360\n  | ^^^^^^\n  |\n  \
+         = is a `WorldBegin` missing? Geometry up to the next one is ignored without more messages\n\n"
+    );
+}
+
+#[test]
+fn a_missing_world_begin_is_one_error() {
+    // Not one for every primitive after it and one more for its `WorldEnd`.
+    let (frames, diags) =
+        run("Format 8 8 1\nSphere 1 -1 1 360\nDisk 0 1 360\nWorldEnd\nWorldBegin\nSphere 1 -1 1 360\nWorldEnd\nCone 1 1 360\n");
+    assert_eq!(frames.len(), 1);
+    assert_eq!(frames[0].primitives.len(), 1);
+    let errors: Vec<&str> = diags.lines().filter(|l| l.starts_with("error")).collect();
+    // Reported again after a world block has been and gone.
+    assert_eq!(
+        errors,
+        [
+            "error: `Sphere` outside a world block is ignored",
+            "error: `Cone` outside a world block is ignored"
+        ]
     );
 }
 
