@@ -467,15 +467,25 @@ impl Pp<'_> {
         if args.len() != params.len() {
             let n = params.len();
             let takes = if n == 1 { "1 argument".to_string() } else { format!("{n} arguments") };
-            self.error(
-                Diagnostic::error(format!(
-                    "the macro `{}` takes {takes}, but {} {} given",
+            let mut d = Diagnostic::error(format!(
+                "the macro `{}` takes {takes}, but {} {} given",
+                self.name(name.sym),
+                args.len(),
+                if args.len() == 1 { "was" } else { "were" }
+            ))
+            .at(call);
+            // The definition is often in a header the reader has not seen
+            // (K-3D's k3d_noises.h defines `snoise(p)` with one parameter).
+            if let Some(def) = self.macros.get(&name.sym).and_then(|m| m.def) {
+                let list: Vec<&str> = params.iter().map(|&p| self.name(p)).collect();
+                d = d.with_note(format!(
+                    "`{}({})` is defined at {}",
                     self.name(name.sym),
-                    args.len(),
-                    if args.len() == 1 { "was" } else { "were" }
-                ))
-                .at(call),
-            );
+                    list.join(", "),
+                    self.map.location(def)
+                ));
+            }
+            self.error(d);
             let mut err = name;
             err.kind = Tok::Error;
             err.span = call;
