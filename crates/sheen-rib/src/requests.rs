@@ -71,6 +71,7 @@ pub(crate) enum StreamRequest {
     ArchiveEnd,
     ReadArchive,
     Procedural,
+    Procedural2,
     IfBegin,
     ElseIf,
     Else,
@@ -520,6 +521,9 @@ pub(crate) static REQUESTS: &[RequestDef] = &[
         false,
         StreamRequest::Procedural,
     ),
+    // PRMan 19+: `Procedural2 "DelayedReadArchive2" "SimpleBound"
+    // "string filename" [...] "float[6] bound" [...]` (RenderMan for Maya).
+    stream("Procedural2", &[Str("generator"), Str("bounder")], true, StreamRequest::Procedural2),
     def("Geometry", &[Str("type")], true, |ri, c| ri.geometry(c.str(0), c.params, c.loc)),
     // Resources.
     def("MakeTexture", TEXTURE, true, |ri, c| make_texture(ri, c, false)),

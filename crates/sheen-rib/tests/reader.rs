@@ -506,3 +506,29 @@ fn every_request_reads_cleanly_and_round_trips() {
         assert!(lines.contains(&line), "missing {line:?} in\n{once}");
     }
 }
+
+#[test]
+fn procedural2_delayed_archives_read_as_delayed_archives() {
+    // RenderMan for Maya 20 writes its geometry so.
+    let (out, diags) = read(
+        "Procedural2 \"DelayedReadArchive2\" \"SimpleBound\" \"string filename\" [\"a.rib\"] \
+         \"float[6] bound\" [-1 1 -2 2 -3 3]\n\
+         Procedural2 \"DelayedReadArchive2\" \"SimpleBound\" \"string filename\" [\"b.rib\"]\n\
+         Procedural2 \"DynamicLoad\" \"SimpleBound\" \"string dsoname\" [\"x.so\"]\n\
+         Procedural2 \"DynamicLoad\" \"SimpleBound\" \"string dsoname\" [\"y.so\"]\n",
+    );
+    assert_eq!(
+        out.lines().filter(|l| l.starts_with("Procedural")).collect::<Vec<_>>(),
+        [
+            "Procedural \"DelayedReadArchive\" [\"a.rib\"] [-1 1 -2 2 -3 3]",
+            "Procedural \"DelayedReadArchive\" [\"b.rib\"] [-1e30 1e30 -1e30 1e30 -1e30 1e30]",
+        ]
+    );
+    // Other generators are ignored, with one warning.
+    assert_eq!(
+        diags,
+        "warning: `Procedural2` generator `DynamicLoad` is not supported (only \"DelayedReadArchive2\"); \
+         ignoring it\n  --> t.rib:3:13\n  |\n3 | Procedural2 \"DynamicLoad\" \"SimpleBound\" \"string dsoname\" \
+         [\"x.so\"]\n  |             ^^^^^^^^^^^^^\n\n"
+    );
+}
