@@ -354,6 +354,9 @@ const ROWS: &[Row] = &[
     ("trace", "f(p,v)", "trace", V, NONE, false),
     ("transmission", "c(p,p)", "transmission", V, NONE, false),
     ("transmission", "c(p,p,?*)", "transmission", V, NONE, false),
+    // BMRT's visibility(p1, p2): the light that gets from p1 to p2, which
+    // PRMan calls transmission(p1, p2).
+    ("visibility", "c(p,p)", "visibility", V, NONE, false),
     ("occlusion", "f(p,n,f)", "occlusion", V, NONE, false),
     ("occlusion", "f(p,n,f,?*)", "occlusion", V, NONE, false),
     ("occlusion", "f(s,p,n,f)", "occlusion", V, NONE, false),

@@ -446,3 +446,17 @@ fn bmrts_raylevel_and_isshadowray_are_built_in() {
         "#,
     );
 }
+
+#[test]
+fn bmrts_visibility_is_built_in() {
+    // BMRT's shadow test between two points (PRMan's transmission).
+    clean(
+        r#"
+        light seen(point from = point "shader" (0, 0, 0))
+        {
+            illuminate(from)
+                Cl = visibility(Ps, from) / (L . L);
+        }
+        "#,
+    );
+}

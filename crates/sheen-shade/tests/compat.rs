@@ -215,3 +215,21 @@ fn raylevel_and_isshadowray_say_a_camera_ray() {
     let ci = surface("surface t() { float d = -1; rayinfo(\"depth\", d); Ci = 1 + raylevel() * 10 + isshadowray() * 100 + d * 1000; }");
     assert_eq!(ci, [1.0; 4]);
 }
+
+#[test]
+fn bmrts_visibility_is_transmission_full_with_one_warning() {
+    // BMRT's visibility(p1, p2) is PRMan's transmission(p1, p2); without
+    // ray tracing, everything is visible.
+    let prog = program("surface t() { Ci = visibility(P, point(0, 0, 0)) + visibility(P, P); }");
+    let mut grid = Grid::new(2, 1);
+    let object = ObjectInfo { name: "t".into(), ..Default::default() };
+    let binding = ShaderBinding { program: &prog, overrides: &[], shader_to_world: Matrix::IDENTITY };
+    let shaders = GridShaders { surface: Some(binding), ..Default::default() };
+    let reporter = CollectingReporter::default();
+    let env = ShadingEnv { coordinate_systems: &[], ..ShadingEnv::new(&reporter) };
+    ShadingContext::new().shade(&env, &object, &mut grid, &shaders);
+    let w: Vec<String> = reporter.take().into_iter().map(|d| d.message).collect();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].ends_with("`visibility()` gives full visibility (1)"), "{w:?}");
+    assert_eq!(grid.get3(Global::Ci, 1), Vec3::splat(2.0));
+}

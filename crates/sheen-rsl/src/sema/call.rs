@@ -420,14 +420,8 @@ const RESIZABLE_ARRAY_FUNCTIONS: &[&str] = &["push", "pop", "resize", "reserve"]
 
 /// Functions of other renderers' languages that shaders call, with the
 /// standard way to write them.
-const OTHER_RENDERERS: &[(&str, &str)] = &[
-    ("fulltrace", "`fulltrace()` is BMRT's; the standard form is `trace(from, dir)`"),
-    (
-        "visibility",
-        "`visibility(p1, p2)` is BMRT's; the standard form is `transmission(p1, p2)`, the colour of the light \
-         that gets through",
-    ),
-];
+const OTHER_RENDERERS: &[(&str, &str)] =
+    &[("fulltrace", "`fulltrace()` is BMRT's; the standard form is `trace(from, dir)`")];
 
 /// How well the arguments fit a built-in overload, or `None`.
 fn builtin_cost(b: &Builtin, args: &[Arg]) -> Option<u32> {

@@ -15,6 +15,7 @@ pub(super) fn lookup(imp: &str) -> Option<BuiltinFn> {
     let f: BuiltinFn = match imp {
         "trace" => |ex, rf, a, d| neutral(ex, rf, a, d, "trace", "black", 0.0),
         "transmission" => |ex, rf, a, d| neutral(ex, rf, a, d, "transmission", "full transmission (1)", 1.0),
+        "visibility" => |ex, rf, a, d| neutral(ex, rf, a, d, "visibility", "full visibility (1)", 1.0),
         "occlusion" => |ex, rf, a, d| neutral(ex, rf, a, d, "occlusion", "no occlusion (0)", 0.0),
         "indirectdiffuse" => |ex, rf, a, d| neutral(ex, rf, a, d, "indirectdiffuse", "black", 0.0),
         "photonmap" => |ex, rf, a, d| neutral(ex, rf, a, d, "photonmap", "black", 0.0),
