@@ -49,6 +49,8 @@ pub(crate) struct Lexer<'a> {
     /// numbers (0315), for the rest of the file.
     requests: HashMap<u8, String>,
     strings: HashMap<u16, String>,
+    /// Where the last line whose quotes were counted ends.
+    checked_to: usize,
 }
 
 /// An array being read: integers until the first real (rib.md §1).
@@ -156,7 +158,15 @@ fn is_non_finite_word(w: &[u8]) -> bool {
 
 impl<'a> Lexer<'a> {
     pub fn new(bytes: &'a [u8], file: FileId, reporter: &'a dyn Reporter) -> Lexer<'a> {
-        Lexer { bytes, pos: 0, file, reporter, requests: HashMap::new(), strings: HashMap::new() }
+        Lexer {
+            bytes,
+            pos: 0,
+            file,
+            reporter,
+            requests: HashMap::new(),
+            strings: HashMap::new(),
+            checked_to: 0,
+        }
     }
 
     /// Built here rather than by `Span::new`: a call into another crate
@@ -207,6 +217,9 @@ impl<'a> Lexer<'a> {
             let Some(&b) = self.bytes.get(start) else {
                 return Token { kind: TokenKind::Eof, span: self.span(start, start) };
             };
+            if start >= self.checked_to && self.skip_line_of_odd_quotes(start) {
+                continue;
+            }
             let kind = match b {
                 b'"' => self.string(),
                 b'[' => {
@@ -457,12 +470,56 @@ impl<'a> Lexer<'a> {
         })
     }
 
+    /// A line with an odd number of `"` before a line that starts with a
+    /// request has lost a quote (or has one too many): its strings cannot
+    /// be told apart from the words between them, and read as they stand
+    /// each would be a mistake of its own. One error, and the rest of the
+    /// line from `start` is skipped. Lines with binary bytes are not
+    /// counted (their data may hold any byte).
+    fn skip_line_of_odd_quotes(&mut self, start: usize) -> bool {
+        let rest = &self.bytes[start..];
+        let end = start + rest.iter().position(|&b| b == b'\n').unwrap_or(rest.len());
+        self.checked_to = end + 1;
+        let line = &self.bytes[start..end];
+        if line.iter().any(|&b| b >= 0x80) || self.request_starts(end).is_none() {
+            return false;
+        }
+        let (mut open, mut i) = (None, 0);
+        while i < line.len() {
+            match line[i] {
+                b'"' => open = if open.is_some() { None } else { Some(start + i) },
+                b'\\' if open.is_some() => i += 1,
+                b'#' if open.is_none() => break,
+                _ => {}
+            }
+            i += 1;
+        }
+        if open.is_none() {
+            return false;
+        }
+        let shown_end = start + line.iter().rposition(|b| !b.is_ascii_whitespace()).map_or(0, |i| i + 1);
+        let d = Diagnostic::error("this line has an odd number of `\"`: a quote is missing or one too many")
+            .at_labelled(self.span(start, shown_end), "skipped")
+            .with_note("its strings cannot be told from the words between them, so the line is skipped");
+        self.reporter.report(d);
+        self.pos = end;
+        true
+    }
+
     /// The request named by the first word at or after `at` (past blank
-    /// space), if it is one.
+    /// space and comments), if it is one.
     fn request_starts(&self, at: usize) -> Option<&'static str> {
-        let rest = &self.bytes[at.min(self.bytes.len())..];
-        let from = rest.iter().position(|b| !b.is_ascii_whitespace())?;
-        let word = &rest[from..];
+        let mut rest = &self.bytes[at.min(self.bytes.len())..];
+        // Past blank space and comment lines.
+        loop {
+            let from = rest.iter().position(|b| !b.is_ascii_whitespace())?;
+            rest = &rest[from..];
+            if rest[0] != b'#' {
+                break;
+            }
+            rest = &rest[rest.iter().position(|&b| b == b'\n')?..];
+        }
+        let word = rest;
         let len = word.iter().position(|b| !b.is_ascii_alphanumeric()).unwrap_or(word.len());
         let word = std::str::from_utf8(&word[..len]).ok()?;
         REQUESTS.iter().map(|d| d.name).find(|&name| name == word)
@@ -661,7 +718,20 @@ mod tests {
         let (t, d) = tokens("Option \"user\" \"string s\" \"two\nlines\" Sides 1\n");
         assert_eq!(t[3], TokenKind::Str("two\nlines".into()));
         assert_eq!(d, "");
-        let (t, d) = tokens("Surface \"matte\nSides 1 \"x\"\n");
+        // A line of odd quotes before a request is one error, and skipped
+        // (read as it stands, `gaussian` would be an unknown request and
+        // `PixelFilter` short of its arguments).
+        let (t, d) = tokens("PixelFilter gaussian\" 2 2\nSides 1 \"x\"\n");
+        assert_eq!(t, vec![word("Sides"), TokenKind::Int(1), TokenKind::Str("x".into())]);
+        assert_eq!(
+            d,
+            "error: this line has an odd number of `\"`: a quote is missing or one too many\n  --> t.rib:1:1\n  |\n1 | PixelFilter gaussian\" 2 2\n  | ^^^^^^^^^^^^^^^^^^^^^^^^^ skipped\n  |\n  = its strings cannot be told from the words between them, so the line is skipped\n\n"
+        );
+        // Blank lines and comments before the request do not matter.
+        let (t, _) = tokens("PixelFilter gaussian\" 2 2\n\n  # the lights\nSides 1\n");
+        assert_eq!(t, vec![word("Sides"), TokenKind::Int(1)]);
+        // With bytes beyond ASCII on the line the string alone is cut.
+        let (t, d) = tokens("Surface \"mätte\nSides 1 \"x\"\n");
         assert_eq!(
             t,
             vec![
@@ -674,7 +744,7 @@ mod tests {
         );
         assert_eq!(
             d,
-            "error: this string is not closed on its line\n  --> t.rib:1:9\n  |\n1 | Surface \"matte\n  |         ^ string starts here\n  |\n  = the next line starts with `Sides`, so the string is taken to end with its line\n\n"
+            "error: this string is not closed on its line\n  --> t.rib:1:9\n  |\n1 | Surface \"mätte\n  |         ^ string starts here\n  |\n  = the next line starts with `Sides`, so the string is taken to end with its line\n\n"
         );
         // Over several lines: it ends with its own, and the next is read.
         let (t, d) = tokens("Surface \"matte\n[1]\n");
