@@ -999,7 +999,11 @@ impl Pp<'_> {
         } else {
             std::iter::once(cur.dir.clone()).chain(self.opts.include_dirs.iter().cloned()).collect()
         };
-        let found = dirs.iter().map(|d| d.join(asked)).find(|p| p.is_file());
+        // `#include "./struct.h"` names the file as `dir/struct.h`, not
+        // `dir/./struct.h`, in messages.
+        let asked_clean: PathBuf =
+            asked.components().filter(|c| !matches!(c, std::path::Component::CurDir)).collect();
+        let found = dirs.iter().map(|d| d.join(&asked_clean)).find(|p| p.is_file());
         if found.is_none() {
             if let Some(text) = crate::headers::standard_header(&name) {
                 self.include_standard(&name, text, span);

@@ -1,0 +1,5 @@
+#include "./broken.h"
+surface s()
+{
+    Ci = Cs * gain();
+}
