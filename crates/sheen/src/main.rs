@@ -13,7 +13,7 @@ mod resources;
 mod rib_format;
 mod txmake;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use report::StderrReporter;
 use sheen_diag::{Diagnostic, Reporter, SourceMap};
 use sheen_reyes::RenderSettings;
@@ -52,9 +52,8 @@ enum Command {
     Check {
         #[arg(required = true)]
         files: Vec<PathBuf>,
-        /// Directories searched for `#include` files.
-        #[arg(short = 'I', value_name = "DIR")]
-        include: Vec<PathBuf>,
+        #[command(flatten)]
+        flags: CompilerFlags,
     },
     /// Read a RIB scene (`-` reads standard input) and print it back as
     /// clean ASCII RIB: one request a line, numbers normalised,
@@ -68,8 +67,8 @@ enum Command {
     Info {
         /// A shader name on the search path, or a path to a .sl file.
         shader: String,
-        #[arg(short = 'I', value_name = "DIR")]
-        include: Vec<PathBuf>,
+        #[command(flatten)]
+        flags: CompilerFlags,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
@@ -78,8 +77,8 @@ enum Command {
     /// compiled program (one instruction a line, under its source line).
     Compile {
         file: PathBuf,
-        #[arg(short = 'I', value_name = "DIR")]
-        include: Vec<PathBuf>,
+        #[command(flatten)]
+        flags: CompilerFlags,
         /// What to print: `ir`.
         #[arg(long, value_name = "WHAT", value_parser = ["ir"])]
         emit: Option<String>,
@@ -94,6 +93,30 @@ enum Command {
     },
 }
 
+/// What a shader compiler takes on its command line besides the file.
+#[derive(Args)]
+struct CompilerFlags {
+    /// Directories searched for `#include` files.
+    #[arg(short = 'I', value_name = "DIR")]
+    include: Vec<PathBuf>,
+    /// A macro defined before the file is read, as by `#define NAME VALUE`
+    /// (`1` when no value is given).
+    #[arg(short = 'D', value_name = "NAME[=VALUE]")]
+    define: Vec<String>,
+}
+
+impl CompilerFlags {
+    fn defines(&self) -> Vec<(String, String)> {
+        self.define
+            .iter()
+            .map(|d| match d.split_once('=') {
+                Some((name, value)) => (name.to_string(), value.to_string()),
+                None => (d.clone(), "1".to_string()),
+            })
+            .collect()
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let map = Arc::new(SourceMap::new());
@@ -103,10 +126,10 @@ fn main() -> ExitCode {
             render(&map, &reporter, &file, &progress::settings(threads, quiet), stats);
             (quiet, summary(&reporter, false))
         }
-        Command::Check { files, include } => {
+        Command::Check { files, flags } => {
             let reporter = StderrReporter::new(map.clone(), false);
             for f in &files {
-                check(&map, &reporter, f, &include);
+                check(&map, &reporter, f, &flags);
             }
             (false, summary(&reporter, true))
         }
@@ -115,16 +138,16 @@ fn main() -> ExitCode {
             print!("{}", rib_format::format(&map, &reporter, &file));
             (false, summary(&reporter, false))
         }
-        Command::Info { shader, include, json } => {
+        Command::Info { shader, flags, json } => {
             let reporter = StderrReporter::new(map.clone(), false);
-            if let Some(p) = load_shader(&map, &reporter, &shader, &include) {
+            if let Some(p) = load_shader(&map, &reporter, &shader, &flags) {
                 print!("{}", if json { describe_json(&p) } else { describe(&p) });
             }
             (false, summary(&reporter, false))
         }
-        Command::Compile { file, include, emit } => {
+        Command::Compile { file, flags, emit } => {
             let reporter = StderrReporter::new(map.clone(), false);
-            let program = compile_file(&map, &reporter, &file, &include);
+            let program = compile_file(&map, &reporter, &file, &flags);
             if let (Some(p), Some(_)) = (program, emit) {
                 print!("{}", p.code.listing(&map));
             }
@@ -231,7 +254,7 @@ fn read_rib(map: &SourceMap, reporter: &dyn Reporter, file: &str, ri: &mut dyn s
     }
 }
 
-fn check(map: &SourceMap, reporter: &StderrReporter, file: &Path, include: &[PathBuf]) {
+fn check(map: &SourceMap, reporter: &StderrReporter, file: &Path, flags: &CompilerFlags) {
     let is_rib = file.extension().is_some_and(|e| e.eq_ignore_ascii_case("rib"));
     if is_rib {
         let mut loader = FileShaderLoader::from_env();
@@ -242,7 +265,7 @@ fn check(map: &SourceMap, reporter: &StderrReporter, file: &Path, include: &[Pat
             scene.finish();
         }
     } else {
-        compile_file(map, reporter, file, include);
+        compile_file(map, reporter, file, flags);
     }
 }
 
@@ -251,7 +274,7 @@ fn compile_file(
     map: &SourceMap,
     reporter: &dyn Reporter,
     path: &Path,
-    include: &[PathBuf],
+    flags: &CompilerFlags,
 ) -> Option<Arc<ShaderProgram>> {
     let bytes = match std::fs::read(path) {
         Ok(b) => b,
@@ -264,10 +287,10 @@ fn compile_file(
     // Beside the file, then `-I`, then the shader directories of
     // SHEEN_SHADERS (the search path a render would use).
     let mut dirs: Vec<PathBuf> = path.parent().map(|p| vec![p.to_path_buf()]).unwrap_or_default();
-    dirs.extend(include.iter().cloned());
+    dirs.extend(flags.include.iter().cloned());
     dirs.extend(std::env::var_os("SHEEN_SHADERS").iter().flat_map(std::env::split_paths));
     let (program, diags) =
-        sheen_rsl::compile(map, file, &CompileOptions { include_dirs: dirs, defines: vec![] });
+        sheen_rsl::compile(map, file, &CompileOptions { include_dirs: dirs, defines: flags.defines() });
     for d in diags.list {
         reporter.report(d);
     }
@@ -279,14 +302,14 @@ fn load_shader(
     map: &SourceMap,
     reporter: &dyn Reporter,
     name: &str,
-    include: &[PathBuf],
+    flags: &CompilerFlags,
 ) -> Option<Arc<ShaderProgram>> {
     let path = Path::new(name);
     if name.ends_with(".sl") || path.is_file() {
-        return compile_file(map, reporter, path, include);
+        return compile_file(map, reporter, path, flags);
     }
     match FileShaderLoader::from_env().resolve(name, "@") {
-        Ok(ShaderSource::File(p)) => compile_file(map, reporter, &p, include),
+        Ok(ShaderSource::File(p)) => compile_file(map, reporter, &p, flags),
         Ok(ShaderSource::Standard { name, text }) => {
             let file = map.add(format!("{name}.sl"), text);
             let (program, diags) = sheen_rsl::compile(map, file, &CompileOptions::default());

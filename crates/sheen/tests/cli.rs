@@ -177,6 +177,21 @@ fn check_reports_every_problem_and_renders_nothing() {
 }
 
 #[test]
+fn macros_given_with_d_are_defined_before_the_file() {
+    let dir = scratch("defines");
+    std::fs::write(dir.join("d.sl"), "surface d(float k = FREQ) {\n#ifdef BRIGHT\n    Ci = k;\n#endif\n}\n")
+        .unwrap();
+    let o = sheen(&dir, &["check", "d.sl"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).starts_with("error: `FREQ` is not declared"), "{}", stderr(&o));
+    let o = sheen(&dir, &["info", "-D", "FREQ=2.5", "-DBRIGHT", "d.sl"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = sheen(&dir, &["compile", "-D", "FREQ=2.5", "-D", "BRIGHT", "d.sl", "--emit", "ir"]);
+    let ir = String::from_utf8_lossy(&o.stdout);
+    assert!(ir.contains("Float(2.5)") && ir.contains("Ci = k;"), "{ir}");
+}
+
+#[test]
 fn info_describes_a_standard_shader() {
     let dir = scratch("info");
     let o = sheen(&dir, &["info", "spotlight"]);
