@@ -452,11 +452,21 @@ impl Parser<'_> {
         let mut items = Vec::new();
         while self.kind() != Tok::Eof {
             let before = self.pos;
+            let errors = self.diags.error_count();
             if let Some(item) = self.item() {
                 items.push(item);
             }
             if self.pos == before {
                 self.bump();
+            }
+            // An error at file scope leaves the parser among statements that
+            // lost their definition (a `{` missing, one `}` too many): what
+            // follows up to the next line that starts a definition is part
+            // of the same mistake, and is skipped without more messages.
+            if self.diags.error_count() > errors {
+                while self.kind() != Tok::Eof && !(self.tok().line_start() && self.definition_at(self.pos)) {
+                    self.bump();
+                }
             }
         }
         if let Some(span) = self.rsl2 {
