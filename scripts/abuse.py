@@ -20,7 +20,8 @@ cap (2 GB of address space). A run is a failure when it
 
 Every failure is listed with the command to reproduce it (the case's files
 are kept under the printed directory when something failed). The last line
-is the summary: `abuse: N cases, F failures`. `-k` runs only cases whose
+is the summary: `abuse: N cases, F failures (C of them only too many errors
+for one mistake)`. `-k` runs only cases whose
 name contains FILTER; `-v` prints every case as it runs.
 """
 import argparse
@@ -407,6 +408,28 @@ def truncation_cases():
     return out
 
 
+TOKEN_RE = re.compile(rb'"[^"\n]*"|\[|\]|[^\s\[\]"]+')
+
+
+def typo_cases():
+    """One mistake in a good scene, one token at a time: deleted, doubled,
+    or a quote or bracket dropped from it. Each is at most one error."""
+    out = []
+    text = HELLO_SMALL
+    body = text[text.index(b"version"):]
+    start = len(text) - len(body)
+    for k, m in enumerate(TOKEN_RE.finditer(body)):
+        a, b = start + m.start(), start + m.end()
+        tok = text[a:b]
+        variants = [("delete", text[:a] + text[b:]), ("double", text[:b] + b" " + tok + text[b:])]
+        if tok.startswith(b'"'):
+            variants.append(("unquote", text[:a] + tok[1:] + text[b:]))
+            variants.append(("unclose", text[:b - 1] + text[b:]))
+        for how, t in variants:
+            out.append(rib_case("typo-%s-%d" % (how, k), t, outputs=("hello.png",), max_errors=1, located=True))
+    return out
+
+
 def garbage_cases():
     out = []
     rng = random.Random(1234)
@@ -423,6 +446,9 @@ def garbage_cases():
         data = bytes(rng.choice([0o200, 0o220, 0o240, 0o244, 0o246, 0o250, 0o310, 0o314, 0o315, 0o246])
                      if rng.random() < 0.3 else rng.randrange(256) for _ in range(300))
         out.append(rib_case("binary-garbage-%d" % i, data, outputs=()))
+    bomb = zlib.compressobj(9, zlib.DEFLATED, 31)
+    data = bomb.compress(b"Format 16 16 1\n") + b"".join(bomb.compress(b" " * (1 << 20)) for _ in range(3000))
+    out.append(rib_case("gzip-bomb", data + bomb.flush(), outputs=()))
     out.append(rib_case("empty-file", b"", outputs=()))
     out.append(rib_case("only-comment", b"# nothing\n", outputs=()))
     out.append(rib_case("nul-bytes", b"\0" * 100, outputs=()))
@@ -486,7 +512,8 @@ def garbage_cases():
     return out
 
 
-NUMBERS = ["0", "-0", "1e38", "-1e38", "3.4e38", "1e-45", "-1", "1e39", "nan", "2147483648", "-2147483649",
+NUMBERS = ["0", "-0", "1e38", "-1e38", "3.4e38", "1e-45", "-1", "1e39", "nan", "2147483648", "-2147483649", "2147483647",
+           "-2147483648", "65536", "1000000",
            "4294967296"]
 
 PRIMITIVES = [
@@ -592,6 +619,149 @@ OPTIONS = [
 ]
 
 
+TOPOLOGY = [
+    'PointsPolygons [3] [0 1 5] "P" [0 0 0 1 0 0 0 1 0]',
+    'PointsPolygons [3] [0 1 -1] "P" [0 0 0 1 0 0 0 1 0]',
+    'PointsPolygons [0] [] "P" [0 0 0 1 0 0 0 1 0]',
+    'PointsPolygons [1000000000] [0 1 2] "P" [0 0 0 1 0 0 0 1 0]',
+    'PointsPolygons [-3] [0 1 2] "P" [0 0 0 1 0 0 0 1 0]',
+    'PointsPolygons [3 3] [0 1 2] "P" [0 0 0 1 0 0 0 1 0]',
+    'PointsPolygons [3] [0 1 2] "P" [0 0 0 1 0 0 0 1]',
+    'PointsPolygons [3] [0 1 2] "P" [0 0 0 1 0 0 0 1 0] "N" [0 0 1]',
+    'PointsPolygons [3] [0 1 2] "P" [0 0 0 1 0 0 0 1 0] "st" [0 0 1 0]',
+    'PointsPolygons [3] [0 0 0] "P" [0 0 0 1 0 0 0 1 0]',
+    'PointsPolygons [3] [0 1 2] "P" [0 0 0 0 0 0 0 0 0]',
+    'PointsPolygons [4] [0 1 2 3] "P" [0 0 0 1 0 0 1 1 0 0 1 0] "facevarying float q" [1 2]',
+    'PointsGeneralPolygons [2] [3] [0 1 2] "P" [0 0 0 1 0 0 0 1 0]',
+    'PointsGeneralPolygons [1] [3 3] [0 1 2 0 1 2] "P" [0 0 0 1 0 0 0 1 0]',
+    'PointsGeneralPolygons [1] [0] [] "P" [0 0 0 1 0 0 0 1 0]',
+    'PointsGeneralPolygons [1] [3] [0 1 9] "P" [0 0 0 1 0 0 0 1 0]',
+    'GeneralPolygon [3 10] "P" [0 0 0 1 0 0 0 1 0]',
+    'GeneralPolygon [0] "P" [0 0 0 1 0 0 0 1 0]',
+    'GeneralPolygon [-1] "P" [0 0 0 1 0 0 0 1 0]',
+    'Polygon "P" [0 0 0 1 0 0]',
+    'Polygon "P" []',
+    'Polygon "P" [0 0 0 1 0 0 0 1 0 0.5 0.5 0 2 2 0 -1 3 0]',
+    'Polygon "P" [0 0 0 1 1 1 2 2 2]',
+    'Polygon "Cs" [1 0 0]',
+    'Polygon "P" [0 0 0 1 0 0 0 1 0] "Cs" [1 0 0]',
+    'Polygon "P" [0 0 0 1 0 0 0 1 0] "Os" [1 0 0 1 0 0 1 0 0]',
+    'Polygon "Pw" [0 0 0 0 1 0 0 0 0 1 0 0]',
+    'Polygon "Pz" [1 2 3]',
+    'SubdivisionMesh "catmull-clark" [4] [0 1 2 9] [] [] [] [] "P" [0 0 0 1 0 0 1 1 0 0 1 0]',
+    'SubdivisionMesh "catmull-clark" [3 3 3] [0 1 2 0 1 3 0 1 4] [] [] [] [] "P" [0 0 0 1 0 0 0 1 0 0 -1 0 0 0 1]',
+    'SubdivisionMesh "catmull-clark" [4] [0 0 0 0] [] [] [] [] "P" [0 0 0 1 0 0 1 1 0 0 1 0]',
+    'SubdivisionMesh "catmull-clark" [2] [0 1] [] [] [] [] "P" [0 0 0 1 0 0]',
+    'SubdivisionMesh "catmull-clark" [4] [0 1 2 3] ["crease"] [2 1] [0 1] [1e38] "P" [0 0 0 1 0 0 1 1 0 0 1 0]',
+    'SubdivisionMesh "catmull-clark" [4] [0 1 2 3] ["crease"] [100 1] [0 1] [1] "P" [0 0 0 1 0 0 1 1 0 0 1 0]',
+    'SubdivisionMesh "catmull-clark" [4] [0 1 2 3] ["corner"] [1 1] [77] [1] "P" [0 0 0 1 0 0 1 1 0 0 1 0]',
+    'SubdivisionMesh "catmull-clark" [4] [0 1 2 3] ["hole"] [1 0] [5] [] "P" [0 0 0 1 0 0 1 1 0 0 1 0]',
+    'SubdivisionMesh "catmull-clark" [4] [0 1 2 3] ["nope"] [0 0] [] [] "P" [0 0 0 1 0 0 1 1 0 0 1 0]',
+    'SubdivisionMesh "loop" [3] [0 1 2] [] [] [] [] "P" [0 0 0 1 0 0 0 1 0]',
+    'SubdivisionMesh "nope" [3] [0 1 2] [] [] [] [] "P" [0 0 0 1 0 0 0 1 0]',
+    'SubdivisionMesh "catmull-clark" [' + " ".join(["4"] * 400) + '] [' + " ".join("0 1 2 3" for _ in range(400))
+    + '] [] [] [] [] "P" [0 0 0 1 0 0 1 1 0 0 1 0]',
+    'HierarchicalSubdivisionMesh "catmull-clark" [4] [0 1 2 3] [] [] [] [] [] "P" [0 0 0 1 0 0 1 1 0 0 1 0]',
+    'NuPatch 2 2 [1 0 0 1] 0 1 2 2 [0 0 1 1] 0 1 "P" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]',
+    'NuPatch 2 0 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 "P" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]',
+    'NuPatch 2 5 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 "P" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]',
+    'NuPatch 2 2 [0 0 0 0] 0 0 2 2 [0 0 1 1] 0 1 "P" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]',
+    'NuPatch 2 2 [0 0 1 1] 1 0 2 2 [0 0 1 1] 0 1 "P" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]',
+    'NuPatch 2 2 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 "Pw" [-1 -1 0 0 1 -1 0 0 -1 1 0 0 1 1 0 0]',
+    'NuPatch 1000000 2 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 "P" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]',
+    'NuPatch 40 40 [' + " ".join(["0"] * 40 + ["1"] * 40) + '] 0 1 2 2 [0 0 1 1] 0 1 "P" ['
+    + " ".join("%d %d 0" % (i % 40, i // 40) for i in range(80)) + ']',
+    'TrimCurve [1] [3] [0 0 0 1 1 1] [0] [1] [3] [0.2 0.8 0.5] [0.2 0.2 0.8] [1 1 1]\nTrimCurve [1] [3] [0 0 0 1 1 1] [0] [1] [3] [0.2 0.8 0.5] [0.2 0.2 0.8] [1 1 1]\n'
+    'NuPatch 2 2 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 "P" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]',
+    'TrimCurve [5] [3] [0 0 0 1 1 1] [0] [1] [3] [0.2 0.8 0.5] [0.2 0.2 0.8] [1 1 1]\n'
+    'NuPatch 2 2 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 "P" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]',
+    'TrimCurve [1] [0] [] [0] [1] [0] [] [] []\nNuPatch 2 2 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 "P" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]',
+    'TrimCurve [1] [3] [1 0 0 1 1 1] [0] [1] [3] [0.2 0.8 0.5] [0.2 0.2 0.8] [0 0 0]\n'
+    'NuPatch 2 2 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 "P" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]',
+    'TrimCurve [1] [2] [0 0 1 1] [0] [1] [1000000] [0.2 0.8] [0.2 0.2] [1 1]\n'
+    'NuPatch 2 2 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 "P" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]',
+    'Curves "cubic" [3] "nonperiodic" "P" [0 0 0 1 0 0 2 0 0] "constantwidth" [0.1]',
+    'Curves "cubic" [5] "nonperiodic" "P" [0 0 0 1 0 0 2 0 0 3 0 0] "constantwidth" [0.1]',
+    'Curves "cubic" [4] "periodic" "P" [0 0 0 1 0 0 2 0 0 3 0 0] "constantwidth" [0.1]',
+    'Curves "linear" [1] "nonperiodic" "P" [0 0 0] "constantwidth" [0.1]',
+    'Curves "linear" [0] "nonperiodic" "P" [] "constantwidth" [0.1]',
+    'Curves "linear" [2] "nope" "P" [0 0 0 1 0 0] "constantwidth" [0.1]',
+    'Curves "nope" [2] "nonperiodic" "P" [0 0 0 1 0 0] "constantwidth" [0.1]',
+    'Curves "linear" [2] "nonperiodic" "P" [0 0 0 1 0 0] "width" [0.1]',
+    'Curves "linear" [2] "nonperiodic" "P" [0 0 0 1 0 0] "constantwidth" [-1]',
+    'Curves "linear" [2] "nonperiodic" "P" [0 0 0 1 0 0] "constantwidth" [1e38]',
+    'Curves "linear" [2] "nonperiodic" "P" [0 0 0 0 0 0] "constantwidth" [0.1]',
+    'Curves "linear" [2] "nonperiodic" "P" [0 0 0 0 0 1] "constantwidth" [0.1] "N" [0 0 0 0 0 0]',
+    'Points "P" [0 0 0] "width" [-1]',
+    'Points "P" [0 0 0] "constantwidth" [0]',
+    'Points "P" []',
+    'Points "P" [0 0 0] "width" [1 2 3]',
+    'Points "P" [' + " ".join("%f 0 0" % (i / 10000.0) for i in range(30000)) + '] "constantwidth" [0.001]',
+    'Patch "bicubic" "P" [0 0 0 1 0 0]',
+    'Patch "bilinear" "P" [0 0 0 1 0 0 0 1 0 1 1 0] "st" [0 0]',
+    'Patch "bilinear" "Pz" [0 1 2 3]',
+    'Patch "bilinear" "Pw" [0 0 0 0 1 0 0 0 0 1 0 0 1 1 0 0]',
+    'PatchMesh "bilinear" 3 "nonperiodic" 2 "nonperiodic" "P" [0 0 0 1 0 0 0 1 0 1 1 0]',
+    'PatchMesh "bicubic" 4 "periodic" 4 "nonperiodic" "P" [' + " ".join("%d %d 0" % (i, j) for j in range(4) for i in range(4)) + ']',
+    'PatchMesh "bicubic" 5 "nonperiodic" 4 "nonperiodic" "P" [' + " ".join("%d %d 0" % (i, j) for j in range(4) for i in range(5)) + ']',
+    'PatchMesh "bilinear" 0 "nonperiodic" 0 "nonperiodic" "P" []',
+    'PatchMesh "bilinear" -2 "nonperiodic" 2 "nonperiodic" "P" [0 0 0 1 0 0 0 1 0 1 1 0]',
+    'PatchMesh "bilinear" 2 "nope" 2 "nonperiodic" "P" [0 0 0 1 0 0 0 1 0 1 1 0]',
+    'Blobby 1 [1001 5 0 1 0] [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1] [""]',
+    'Blobby 1 [1001 0 0 7 0 1 2 3 4 5 6] [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1] [""]',
+    'Blobby 2 [1001 0 1001 16 0 2 0 0] [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1] [""]',
+    'Blobby 1 [9999 0] [1] [""]',
+    'Blobby 1 [] [] []',
+    'Blobby 1000000 [1001 0] [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1] [""]',
+    'Blobby 1 [1001 0 1 -5] [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1] [""]',
+    'Blobby 1 [1001 0 3 1 0 99] [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1] [""]',
+    'Blobby 1 [1001 0 4 0 0] [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1] [""]',
+    'Blobby 1 [1001 0 0 1 0] [0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 1] [""]',
+    'Blobby 1 [1004 0 0 0 0 1 0] [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1] ["nothere.zfile"]',
+    'Sphere 1 -1 1 360 "Cs" [1 0 0 0 1 0]',
+    'Sphere 1 -1 1 360 "varying color Cs" [1 0 0]',
+    'Sphere 1 -1 1 360 "vertex point P" [0 0 0]',
+    'Sphere 1 -1 1 360 "constant float[1000000000] x" [1]',
+    'Sphere 1 -1 1 360 "uniform nope x" [1]',
+    'Sphere 1 -1 1 360 "st" [0 0 1 0 0 1 1 1 0 0]',
+    'ObjectBegin 1\nSphere 1 -1 1 360\nObjectEnd\nObjectInstance 2\nObjectInstance 1',
+    'ObjectBegin 1\nObjectInstance 1\nObjectEnd\nObjectInstance 1',
+    'ObjectBegin "a"\nObjectBegin "b"\nObjectEnd\nObjectEnd\nObjectInstance "a"',
+    'ArchiveBegin "a"\nReadArchive "a"\nArchiveEnd\nReadArchive "a"',
+    'SolidBegin "nope"\nSphere 1 -1 1 360\nSolidEnd',
+    'SolidBegin "union"\nSolidBegin "intersection"\nSphere 1 -1 1 360\nSolidEnd',
+    'IfBegin "$nope == 1"\nSphere 1 -1 1 360\nIfEnd',
+    'IfBegin "((((("\nSphere 1 -1 1 360\nIfEnd',
+    'IfBegin "1"\nElse\nElse\nIfEnd\nElseIf "1"',
+    'IfBegin "' + "(" * 10000 + '1' + ")" * 10000 + '"\nIfEnd',
+    'CoordSysTransform "nope"\nSphere 1 -1 1 360',
+    'Illuminate 99 1\nIlluminate "nope" 0\nSphere 1 -1 1 360',
+    'AreaLightSource "pointlight" 5\nSphere 1 -1 1 360',
+    'Displacement "bumpy" "Km" [1e38]\nAttribute "displacementbound" "sphere" [1e38]\nSphere 1 -1 1 360',
+    'Attribute "displacementbound" "sphere" [-1] "coordinatesystem" ["nope"]\nSphere 1 -1 1 360',
+    'Atmosphere "fog"\nSphere 1 -1 1 360',
+    'Interior "nope"\nExterior "nope"\nSphere 1 -1 1 360',
+    'Orientation "nope"\nSides 0\nSides 3\nSphere 1 -1 1 360',
+    'ShadingInterpolation "nope"\nMatte 2\nSphere 1 -1 1 360',
+    'Scale 0 0 0\nSphere 1 -1 1 360',
+    'Scale 1e-30 1e-30 1e-30\nSphere 1 -1 1 360',
+    'Scale 1e30 1e30 1e30\nSphere 1 -1 1 360',
+    'Scale -1 1 1\nSphere 1 -1 1 360',
+    'Rotate 1e38 1 0 0\nSphere 1 -1 1 360',
+    'Rotate 30 0 0 0\nSphere 1 -1 1 360',
+    'Skew 90 0 1 0 0 1 0\nSphere 1 -1 1 360',
+    'Skew 45 0 0 0 0 0 0\nSphere 1 -1 1 360',
+    'Transform [0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0]\nSphere 1 -1 1 360',
+    'Transform [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 0]\nSphere 1 -1 1 360',
+    'Transform [1 0 0 1 0 1 0 1 0 0 1 1 0 0 0 1]\nSphere 1 -1 1 360',
+    'ConcatTransform [1 2 3]\nSphere 1 -1 1 360',
+    'TransformBegin\nTransformEnd\nTransformEnd\nSphere 1 -1 1 360',
+    'Translate 0 0 -5\nSphere 1 -1 1 360',
+    'Translate 0 0 -4.9999\nSphere 1 -1 1 360',
+    'Translate 0 0 1e30\nSphere 1e30 -1e30 1e30 360',
+]
+
+
 def option_cases():
     out = []
     for group, lines in OPTIONS:
@@ -606,6 +776,8 @@ def option_cases():
                 text = text.replace("Sphere 1 -1 1 360",
                                     "MotionBegin [0 1]\nTranslate 0 0 0\nTranslate 0.5 0 0\nMotionEnd\nSphere 1 -1 1 360")
             out.append(rib_case("option-%s-%d" % (group, i), text))
+    for i, body in enumerate(TOPOLOGY):
+        out.append(rib_case("topology-%d-%s" % (i, body.split()[0]), small_scene(body)))
     # Motion blocks.
     for i, body in enumerate([
         "MotionBegin [0 1]\nTranslate 0 0 0\nMotionEnd\nSphere 1 -1 1 360",
@@ -746,7 +918,9 @@ def shader_case(name, sl, render=True, **kw):
     """`sheen check` on the shader and, when `render`, a small render that uses it."""
     sl = sl if isinstance(sl, bytes) else sl.encode()
     files = {"s.sl": sl}
-    out = [Case("rsl-check-" + name, ["check", "s.sl"], files, outputs=(), **kw)]
+    out = [Case("rsl-check-" + name, ["check", "s.sl"], files, outputs=(), **kw),
+           Case("rsl-ir-" + name, ["compile", "s.sl", "--emit", "ir"], files, outputs=()),
+           Case("rsl-info-" + name, ["info", "s.sl"], files, outputs=())]
     if render:
         m = re.search(rb"^\s*(surface|displacement|light|volume|imager)\s+(\w+)", sl, re.M)
         sname = m.group(2).decode() if m else "s"
@@ -764,8 +938,22 @@ def shader_case(name, sl, render=True, **kw):
     return out
 
 
-def rsl_cases():
+RSL_TOKEN_RE = re.compile(r'"[^"\n]*"|[A-Za-z_]\w*|\d+(?:\.\d*)?|[-+*/=<>!]=|&&|\|\||\S')
+
+
+def rsl_typo_cases():
+    """One token of a good shader deleted or doubled: at most one error."""
     out = []
+    for k, m in enumerate(RSL_TOKEN_RE.finditer(GOOD_SL)):
+        a, b = m.start(), m.end()
+        for how, t in (("delete", GOOD_SL[:a] + GOOD_SL[b:]), ("double", GOOD_SL[:b] + " " + m.group() + GOOD_SL[b:])):
+            out.append(Case("rsl-typo-%s-%d" % (how, k), ["check", "s.sl"], {"s.sl": t.encode()}, outputs=(),
+                            max_errors=1, located=True))
+    return out
+
+
+def rsl_cases():
+    out = rsl_typo_cases()
     # Truncation of a good shader at every few bytes.
     for cut in range(0, len(GOOD_SL), 9):
         out += shader_case("truncate-%d" % cut, GOOD_SL[:cut], render=cut % 45 == 0, located=True)
@@ -1011,7 +1199,7 @@ def main():
     args = ap.parse_args()
     if not os.path.exists(SHEEN):
         sys.exit("abuse: %s is missing; run `cargo build --release` first" % SHEEN)
-    cases = (truncation_cases() + garbage_cases() + numeric_cases() + option_cases() + texture_cases()
+    cases = (truncation_cases() + typo_cases() + garbage_cases() + numeric_cases() + option_cases() + texture_cases()
              + rsl_cases())
     cases = [c for c in cases if args.k in c.name]
     names = set()
@@ -1040,8 +1228,9 @@ def main():
             print("     | " + l[:200])
     if not failures and not args.keep:
         shutil.rmtree(workdir, ignore_errors=True)
-    print("abuse: %d cases, %d failures%s" % (len(cases), len(failures),
-                                              (" (kept in %s)" % workdir) if failures or args.keep else ""))
+    cascades = sum(all(re.match(r"\d+ errors, at most", p) for p in f[2]) for f in failures)
+    print("abuse: %d cases, %d failures (%d of them only too many errors for one mistake)%s"
+          % (len(cases), len(failures), cascades, (" (kept in %s)" % workdir) if failures or args.keep else ""))
     return 1 if failures else 0
 
 
