@@ -1138,6 +1138,22 @@ impl Parser<'_> {
     /// `name = init, name …;` after the type.
     fn declaration(&mut self, is_extern: bool, ty: TypeSpec) -> StmtKind {
         self.broken_lines.clear();
+        // `color color c`, `float uniform x`: a word too many before the
+        // name. One error, and the declaration is read without it, so its
+        // variable is declared and its uses are not reported again.
+        if (self.kind().is_type() || matches!(self.kind(), Tok::Uniform | Tok::Varying))
+            && self.nth(1).kind == Tok::Ident
+        {
+            let t = *self.tok();
+            let d = Diagnostic::error(format!(
+                "`{}` is one word too many here: expected the name of the `{}` variable",
+                self.text(&t),
+                ty.ty.name()
+            ))
+            .at(t.span);
+            self.report(self.pos, d);
+            self.bump();
+        }
         let mut vars = Vec::new();
         let what = format!("a name for the `{}` variable", ty.ty.name());
         loop {
