@@ -1262,7 +1262,26 @@ impl Parser<'_> {
         .at(self.tok().span);
         self.report(self.pos, d);
         // `for (i = 0, i < n, …)`: read the `,` as the `;` it stands for.
-        self.eat(Tok::Comma);
+        if self.eat(Tok::Comma) {
+            return;
+        }
+        // `for (i = 0 0; …)`: the rest of this part is skipped, up to its
+        // `;` (or the `)` of the header), so the parts after it are read.
+        let mut depth = 0usize;
+        loop {
+            match self.kind() {
+                Tok::LParen => depth += 1,
+                Tok::RParen if depth == 0 => return,
+                Tok::RParen => depth -= 1,
+                Tok::Semi if depth == 0 => {
+                    self.bump();
+                    return;
+                }
+                Tok::LBrace | Tok::RBrace | Tok::Eof => return,
+                _ => {}
+            }
+            self.bump();
+        }
     }
 
     /// The optional literal level after `break` or `continue`.
