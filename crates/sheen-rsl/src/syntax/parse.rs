@@ -765,15 +765,49 @@ impl Parser<'_> {
             self.bump();
         };
         let detail_start = if detail.is_some() { ty_start - 1 } else { ty_start };
-        let Some(ty) = base_type(self.kind()) else {
-            self.error_here(format!(
-                "expected a parameter type such as `float` or `color`, found {}",
-                self.describe_here()
-            ));
-            return false;
+        let ty = match base_type(self.kind()) {
+            Some(ty) => {
+                self.bump();
+                TypeSpec { detail, ty, span: self.span_from(detail_start) }
+            }
+            // `colr Kd = 1`: a misspelt type. `Kd = 1`: none at all. Either
+            // way the parameter is declared (with the error type), so its
+            // uses are not reported again.
+            None if self.kind() == Tok::Ident && self.nth(1).kind == Tok::Ident => {
+                let t = *self.tok();
+                let name = self.text(&t).to_string();
+                let mut d = Diagnostic::error(format!("`{name}` is not a type")).at(t.span);
+                let types = ["float", "string", "color", "point", "vector", "normal", "matrix"];
+                let sugg = crate::sema::scope::suggestions(&name, types.iter().map(|s| s.to_string()));
+                if let Some(best) = sugg.first() {
+                    d = d.with_note(format!("did you mean `{best}`?"));
+                }
+                self.report(self.pos, d);
+                self.bump();
+                TypeSpec { detail, ty: BaseType::Error, span: t.span }
+            }
+            None if self.kind() == Tok::Ident
+                && matches!(
+                    self.nth(1).kind,
+                    Tok::Assign | Tok::Semi | Tok::Comma | Tok::RParen | Tok::LBracket
+                ) =>
+            {
+                let t = *self.tok();
+                let name = self.text(&t).to_string();
+                let d = Diagnostic::error(format!("the parameter `{name}` has no type"))
+                    .at(t.span)
+                    .with_note(format!("write its type first, as in `float {name}`"));
+                self.report(self.pos, d);
+                TypeSpec { detail, ty: BaseType::Error, span: t.span }
+            }
+            None => {
+                self.error_here(format!(
+                    "expected a parameter type such as `float` or `color`, found {}",
+                    self.describe_here()
+                ));
+                return false;
+            }
         };
-        self.bump();
-        let ty = TypeSpec { detail, ty, span: self.span_from(detail_start) };
         loop {
             let Some(d) = self.declarator("a parameter name", false) else { return false };
             out.push(Formal {

@@ -1,0 +1,4 @@
+surface misspelt(colr tint = 1; float Ks = 0.5)
+{
+    Ci = tint * Ks;
+}

@@ -1,0 +1,4 @@
+surface untyped(Kd = 1; float Ks = 0.5)
+{
+    Ci = Kd * Ks * Cs;
+}
