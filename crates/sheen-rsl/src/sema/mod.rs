@@ -480,6 +480,9 @@ impl<'a> Lower<'a> {
     }
 
     fn formal_type(&mut self, p: &ast::Formal) -> Ty {
+        if p.ty.ty == ast::BaseType::Error {
+            return Ty::Error;
+        }
         let base = self.value_type(p.ty.ty, p.ty.span);
         match &p.array {
             None => Ty::Val(base),
@@ -546,7 +549,9 @@ impl<'a> Lower<'a> {
             });
             let index = params.len() as u32;
             let skip = self.emit(Inst::ParamInit { param: index, skip_pc: 0 }, p.span);
-            if let Some(init) = &p.default {
+            // A parameter whose type was missing or misspelt (reported
+            // when parsed) has no type to check its default against.
+            if let Some(init) = p.default.as_ref().filter(|_| !ty.is_error()) {
                 self.initialize(id, init, p.span);
             }
             let end = self.pc();

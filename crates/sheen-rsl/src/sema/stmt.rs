@@ -107,8 +107,12 @@ impl<'a> Lower<'a> {
             alias_of: None,
             normalized,
         });
-        if let Some(init) = &d.init {
-            self.initialize(id, init, d.span);
+        match &d.init {
+            // Without its type (reported when parsed), a list has nothing
+            // to be checked against.
+            Some(ast::Init::List(..)) if vty.is_error() => {}
+            Some(init) => self.initialize(id, init, d.span),
+            None => {}
         }
     }
 

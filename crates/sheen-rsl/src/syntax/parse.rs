@@ -794,9 +794,11 @@ impl Parser<'_> {
             {
                 let t = *self.tok();
                 let name = self.text(&t).to_string();
+                // A string default says which type was meant.
+                let guess = if self.nth(2).kind == Tok::Str { "string" } else { "float" };
                 let d = Diagnostic::error(format!("the parameter `{name}` has no type"))
                     .at(t.span)
-                    .with_note(format!("write its type first, as in `float {name}`"));
+                    .with_note(format!("write its type first, as in `{guess} {name}`"));
                 self.report(self.pos, d);
                 TypeSpec { detail, ty: BaseType::Error, span: t.span }
             }
@@ -805,6 +807,13 @@ impl Parser<'_> {
                     "expected a parameter type such as `float` or `color`, found {}",
                     self.describe_here()
                 ));
+                // A stray token before a type (`( (float Kd`): read on from
+                // the type, so that the parameters after it still exist.
+                let next = self.nth(1).kind;
+                if next.is_type() || matches!(next, Tok::Output | Tok::Uniform | Tok::Varying) {
+                    self.bump();
+                    return self.formal_group(out);
+                }
                 return false;
             }
         };
@@ -1113,6 +1122,22 @@ impl Parser<'_> {
                     Some(f) => StmtKind::Function(f),
                     None => StmtKind::Error,
                 }
+            }
+            // `a[3] = {1, 2, 3};`: an array declared without its type (only
+            // a declaration takes `{…}`). One error; `a` is declared with
+            // the error type so its uses are not reported again.
+            Tok::Ident
+                if self.nth(1).kind == Tok::LBracket
+                    && self.nth(3).kind == Tok::RBracket
+                    && self.nth(4).kind == Tok::Assign
+                    && self.nth(5).kind == Tok::LBrace =>
+            {
+                let name = self.text(&t).to_string();
+                let d = Diagnostic::error(format!("the array `{name}` is declared without a type"))
+                    .at(t.span)
+                    .with_note(format!("write its type first, as in `float {name}[…] = {{…}}`"));
+                self.report(self.pos, d);
+                self.declaration(false, TypeSpec { detail: None, ty: BaseType::Error, span: t.span })
             }
             // `colr c = 0;`: a declaration whose type is misspelt. One error
             // here; the variable is declared with the error type so its uses

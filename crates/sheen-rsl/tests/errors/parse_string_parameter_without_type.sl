@@ -1,0 +1,4 @@
+surface untyped(float Kd = 1;  name = "x";)
+{
+    Ci = Kd * Cs;
+}
