@@ -628,9 +628,10 @@ impl<'a> Lower<'a> {
                 }
             }
             (ast::Init::List(items, lspan), Ty::Array(base, n)) => {
-                // A list the parser had to cut short ends in an error node
-                // (already reported): its length means nothing.
-                let cut = items.last().is_some_and(|e| matches!(e.kind, ast::ExprKind::Error));
+                // A list the parser had to cut short or that has a broken
+                // item holds an error node (already reported): its length
+                // means nothing.
+                let cut = items.iter().any(|e| matches!(e.kind, ast::ExprKind::Error));
                 if items.len() as u32 != n && !cut {
                     self.error(
                         *lspan,

@@ -768,7 +768,23 @@ impl Parser<'_> {
         let ty = match base_type(self.kind()) {
             Some(ty) => {
                 self.bump();
-                TypeSpec { detail, ty, span: self.span_from(detail_start) }
+                let spec = TypeSpec { detail, ty, span: self.span_from(detail_start) };
+                // `float float Kd`: a word too many before the name; one
+                // error, and the parameter is read without it.
+                if (self.kind().is_type() || matches!(self.kind(), Tok::Uniform | Tok::Varying))
+                    && self.nth(1).kind == Tok::Ident
+                {
+                    let t = *self.tok();
+                    let d = Diagnostic::error(format!(
+                        "`{}` is one word too many here: expected the name of the `{}` parameter",
+                        self.text(&t),
+                        ty.name()
+                    ))
+                    .at(t.span);
+                    self.report(self.pos, d);
+                    self.bump();
+                }
+                spec
             }
             // `colr Kd = 1`: a misspelt type. `Kd = 1`: none at all. Either
             // way the parameter is declared (with the error type), so its
@@ -864,7 +880,16 @@ impl Parser<'_> {
                 array = Some(n.map_or(ArraySize::Bad(span), |n| ArraySize::Fixed(n, span)));
             }
         }
-        let init = if self.eat(Tok::Assign) { Some(self.init(allow_split)) } else { None };
+        let init = if self.eat(Tok::Assign) {
+            // `x = = 1`: one `=` too many; one error, read without it.
+            if self.kind() == Tok::Assign {
+                self.error_here("one `=` too many".into());
+                self.bump();
+            }
+            Some(self.init(allow_split))
+        } else {
+            None
+        };
         Some(Declarator { name, array, init, span: self.span_from(start) })
     }
 
