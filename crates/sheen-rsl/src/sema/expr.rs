@@ -468,11 +468,19 @@ impl<'a> Lower<'a> {
             match v.ty {
                 Ty::Error => failed = true,
                 Ty::Val(ValueType::Float) => {}
+                // The first wrong value only: the list is one mistake
+                // (often a lost function name before its parentheses).
                 t => {
-                    self.error(
-                        e.span,
-                        format!("each value in a parenthesised list must be a number, not a {}", t.name()),
-                    );
+                    if !failed {
+                        self.report(
+                            Diagnostic::error(format!(
+                                "each value in a parenthesised list must be a number, not a {}",
+                                t.name()
+                            ))
+                            .at(e.span)
+                            .with_note("is the name of a function missing before the `(`?"),
+                        );
+                    }
                     failed = true;
                 }
             }

@@ -1,0 +1,5 @@
+surface lost_name()
+{
+    normal Nf = (normalize(N), I);
+    Ci = diffuse(Nf);
+}
