@@ -192,6 +192,25 @@ fn macros_given_with_d_are_defined_before_the_file() {
 }
 
 #[test]
+fn one_message_at_many_places_is_shown_twenty_times_and_counted_every_time() {
+    let dir = scratch("repeats");
+    std::fs::write(dir.join("s.rib"), format!("WorldBegin\n{}WorldEnd\n", "AttributeEnd\n".repeat(30)))
+        .unwrap();
+    let o = sheen(&dir, &["check", "s.rib"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(err.matches("error: `AttributeEnd` without a matching `AttributeBegin`").count(), 20);
+    assert!(err.contains("--> s.rib:21:1") && !err.contains("--> s.rib:22:1"), "{err}");
+    assert!(
+        err.ends_with(
+            "note: the error \"`AttributeEnd` without a matching `AttributeBegin`; ignoring it\" comes up at \
+             more than 20 places; the rest are counted in the total but not shown\n\n30 errors, 0 warnings\n"
+        ),
+        "{err}"
+    );
+}
+
+#[test]
 fn info_describes_a_standard_shader() {
     let dir = scratch("info");
     let o = sheen(&dir, &["info", "spotlight"]);
