@@ -1166,7 +1166,9 @@ def run_case(case, workdir, cache):
         if rc > 0 and rc != 101 and not errors and not usage:
             problems.append("exit %d with no error printed" % rc)
         m = SUMMARY_RE.search(err)
-        if m and int(m.group(1)) != errors:
+        # One message at many places is shown 20 times, then noted once.
+        held_back = "places; the rest are counted in the total but not shown" in err
+        if m and int(m.group(1)) != errors and not (held_back and int(m.group(1)) > errors):
             problems.append("summary says %s errors, %d printed" % (m.group(1), errors))
         if case.max_errors is not None and errors > case.max_errors:
             problems.append("%d errors, at most %d expected" % (errors, case.max_errors))
