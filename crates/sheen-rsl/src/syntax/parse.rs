@@ -1043,6 +1043,7 @@ impl Parser<'_> {
             }
             Tok::If => {
                 self.bump();
+                self.doubled_keyword(Tok::If, "if");
                 let cond = self.condition("if");
                 let then = Box::new(self.statement(Some("if")));
                 let otherwise =
@@ -1051,6 +1052,7 @@ impl Parser<'_> {
             }
             Tok::While => {
                 self.bump();
+                self.doubled_keyword(Tok::While, "while");
                 let cond = self.condition("while");
                 StmtKind::While { cond, body: Box::new(self.statement(Some("while"))) }
             }
@@ -1182,6 +1184,20 @@ impl Parser<'_> {
                 self.bump();
                 self.declaration(false, TypeSpec { detail: None, ty: BaseType::Error, span: t.span })
             }
+            // `(s > 0.5) { … } else { … }`: an `if` lost before its
+            // condition. One error, and the statement is read as the `if`
+            // (so its `else` still has one).
+            Tok::LParen if self.is_condition_then_block() => {
+                let d = Diagnostic::error("a condition in parentheses followed by a block: is `if` missing?")
+                    .at(t.span)
+                    .with_note("write `if (…) { … }` (or `while (…) { … }` for a loop)");
+                self.report(self.pos, d);
+                let cond = self.condition("if");
+                let then = Box::new(self.statement(Some("if")));
+                let otherwise =
+                    if self.eat(Tok::Else) { Some(Box::new(self.statement(Some("else")))) } else { None };
+                StmtKind::If { cond, then, otherwise }
+            }
             Tok::LParen if self.is_paren_block() => {
                 let what = match body_of {
                     Some(c) => format!("the body of `{c}` must start with `{{`, not `(`"),
@@ -1281,6 +1297,34 @@ impl Parser<'_> {
     }
 
     /// `( expr )` after `if` or `while`.
+    /// `for for (…)`: one error for the second keyword, which is skipped.
+    fn doubled_keyword(&mut self, keyword: Tok, name: &str) {
+        if self.kind() == keyword {
+            self.error_here(format!("`{name}` is written twice"));
+            self.bump();
+        }
+    }
+
+    /// At a `(`: whether its matching `)` comes before any `;` and is
+    /// followed by `{` — a condition and a body whose `if` is missing.
+    fn is_condition_then_block(&self) -> bool {
+        let mut depth = 0usize;
+        for (k, t) in self.toks[self.pos..].iter().enumerate() {
+            match t.kind {
+                Tok::LParen => depth += 1,
+                Tok::RParen => {
+                    depth -= 1;
+                    if depth == 0 {
+                        return self.nth(k + 1).kind == Tok::LBrace;
+                    }
+                }
+                Tok::Semi | Tok::LBrace | Tok::RBrace | Tok::Eof => return false,
+                _ => {}
+            }
+        }
+        false
+    }
+
     fn condition(&mut self, what: &str) -> Expr {
         let open = self.pos;
         if !self.eat(Tok::LParen) {
@@ -1296,6 +1340,7 @@ impl Parser<'_> {
 
     fn for_loop(&mut self) -> StmtKind {
         self.bump();
+        self.doubled_keyword(Tok::For, "for");
         let open = self.pos;
         let paren = self.eat(Tok::LParen);
         if !paren {
