@@ -18,7 +18,7 @@ struct Family {
     coordinate: ValueType,
     /// The numbers of coordinates it accepts, with what each form means.
     counts: &'static [(usize, &'static str)],
-    /// Optional parameters it knows, with their types.
+    /// Optional parameters it knows besides [`COMMON`], with their types.
     params: &'static [(&'static str, ValueType)],
     /// Parameters of other renderers that take several values, which are
     /// checked and dropped with a warning: name, type, number of values
@@ -47,25 +47,7 @@ const COMMON: &[(&str, ValueType)] = &[
 
 /// `shadow`'s parameters beyond the common ones: PRMan's soft shadows from
 /// an area light, `"source", P1, P2, P3, P4` with `"gapbias"`.
-const SHADOW: &[(&str, ValueType)] = &[
-    ("blur", ValueType::Float),
-    ("sblur", ValueType::Float),
-    ("tblur", ValueType::Float),
-    ("width", ValueType::Float),
-    ("swidth", ValueType::Float),
-    ("twidth", ValueType::Float),
-    ("filter", ValueType::String),
-    ("fill", ValueType::Float),
-    ("samples", ValueType::Float),
-    ("lerp", ValueType::Float),
-    ("bias", ValueType::Float),
-    ("bias0", ValueType::Float),
-    ("bias1", ValueType::Float),
-    ("ignoreabove", ValueType::Float),
-    ("samplebase", ValueType::Float),
-    ("expandlut", ValueType::Float),
-    ("gapbias", ValueType::Float),
-];
+const SHADOW: &[(&str, ValueType)] = &[("gapbias", ValueType::Float)];
 
 const SHADOW_MULTI: &[(&str, ValueType, usize, &str)] = &[(
     "source",
@@ -80,14 +62,14 @@ const FAMILIES: [Family; 4] = [
         name: "texture",
         coordinate: ValueType::Float,
         counts: &[(0, "the point's own s and t"), (2, "s and t"), (8, "the four corners s1, t1, …, s4, t4")],
-        params: COMMON,
+        params: &[],
         multi: &[],
     },
     Family {
         name: "environment",
         coordinate: ValueType::Vector,
         counts: &[(1, "a direction"), (4, "four directions bounding the region")],
-        params: COMMON,
+        params: &[],
         multi: &[],
     },
     Family {
@@ -101,7 +83,7 @@ const FAMILIES: [Family; 4] = [
         name: "bump",
         coordinate: ValueType::Vector,
         counts: &[(3, "the normal and the surface derivatives dPds, dPdt")],
-        params: COMMON,
+        params: &[],
         multi: &[],
     },
 ];
@@ -229,14 +211,15 @@ impl<'a> Lower<'a> {
                 continue;
             }
             if let ExprKind::Str(param) = &key_expr.kind {
-                match family.params.iter().find(|(n, _)| n == param) {
+                let known = || COMMON.iter().chain(family.params);
+                match known().find(|(n, _)| n == param) {
                     None => {
                         let mut d = Diagnostic::warning(format!(
                             "`{}` has no optional parameter \"{param}\"; it is ignored",
                             family.name
                         ))
                         .at(key_expr.span);
-                        let names = family.params.iter().map(|(n, _)| n.to_string());
+                        let names = known().map(|(n, _)| n.to_string());
                         if let Some(best) = super::scope::suggestions(param, names).first() {
                             d = d.with_note(format!("did you mean \"{best}\"?"));
                         }

@@ -790,17 +790,8 @@ impl Parser<'_> {
             // way the parameter is declared (with the error type), so its
             // uses are not reported again.
             None if self.kind() == Tok::Ident && self.nth(1).kind == Tok::Ident => {
-                let t = *self.tok();
-                let name = self.text(&t).to_string();
-                let mut d = Diagnostic::error(format!("`{name}` is not a type")).at(t.span);
-                let types = ["float", "string", "color", "point", "vector", "normal", "matrix"];
-                let sugg = crate::sema::scope::suggestions(&name, types.iter().map(|s| s.to_string()));
-                if let Some(best) = sugg.first() {
-                    d = d.with_note(format!("did you mean `{best}`?"));
-                }
-                self.report(self.pos, d);
-                self.bump();
-                TypeSpec { detail, ty: BaseType::Error, span: t.span }
+                let span = self.misspelt_type();
+                TypeSpec { detail, ty: BaseType::Error, span }
             }
             None if self.kind() == Tok::Ident
                 && matches!(
@@ -1044,11 +1035,7 @@ impl Parser<'_> {
             Tok::If => {
                 self.bump();
                 self.doubled_keyword(Tok::If, "if");
-                let cond = self.condition("if");
-                let then = Box::new(self.statement(Some("if")));
-                let otherwise =
-                    if self.eat(Tok::Else) { Some(Box::new(self.statement(Some("else")))) } else { None };
-                StmtKind::If { cond, then, otherwise }
+                self.if_from_condition()
             }
             Tok::While => {
                 self.bump();
@@ -1173,16 +1160,8 @@ impl Parser<'_> {
                 if self.nth(1).kind == Tok::Ident
                     && matches!(self.nth(2).kind, Tok::Assign | Tok::Semi | Tok::Comma | Tok::LBracket) =>
             {
-                let name = self.text(&t).to_string();
-                let mut d = Diagnostic::error(format!("`{name}` is not a type")).at(t.span);
-                let types = ["float", "string", "color", "point", "vector", "normal", "matrix"];
-                let sugg = crate::sema::scope::suggestions(&name, types.iter().map(|s| s.to_string()));
-                if let Some(best) = sugg.first() {
-                    d = d.with_note(format!("did you mean `{best}`?"));
-                }
-                self.report(self.pos, d);
-                self.bump();
-                self.declaration(false, TypeSpec { detail: None, ty: BaseType::Error, span: t.span })
+                let span = self.misspelt_type();
+                self.declaration(false, TypeSpec { detail: None, ty: BaseType::Error, span })
             }
             // `(s > 0.5) { … } else { … }`: an `if` lost before its
             // condition. One error, and the statement is read as the `if`
@@ -1192,11 +1171,7 @@ impl Parser<'_> {
                     .at(t.span)
                     .with_note("write `if (…) { … }` (or `while (…) { … }` for a loop)");
                 self.report(self.pos, d);
-                let cond = self.condition("if");
-                let then = Box::new(self.statement(Some("if")));
-                let otherwise =
-                    if self.eat(Tok::Else) { Some(Box::new(self.statement(Some("else")))) } else { None };
-                StmtKind::If { cond, then, otherwise }
+                self.if_from_condition()
             }
             Tok::LParen if self.is_paren_block() => {
                 let what = match body_of {
@@ -1297,6 +1272,30 @@ impl Parser<'_> {
     }
 
     /// `( expr )` after `if` or `while`.
+    /// At a name used as a type that is none (`colr`): one error with the
+    /// nearest type, the name skipped; its span.
+    fn misspelt_type(&mut self) -> Span {
+        let t = *self.tok();
+        let name = self.text(&t).to_string();
+        let mut d = Diagnostic::error(format!("`{name}` is not a type")).at(t.span);
+        let types = ["float", "string", "color", "point", "vector", "normal", "matrix"];
+        let sugg = crate::sema::scope::suggestions(&name, types.iter().map(|s| s.to_string()));
+        if let Some(best) = sugg.first() {
+            d = d.with_note(format!("did you mean `{best}`?"));
+        }
+        self.report(self.pos, d);
+        self.bump();
+        t.span
+    }
+
+    /// An `if` statement from its condition on (the `if` already read).
+    fn if_from_condition(&mut self) -> StmtKind {
+        let cond = self.condition("if");
+        let then = Box::new(self.statement(Some("if")));
+        let otherwise = if self.eat(Tok::Else) { Some(Box::new(self.statement(Some("else")))) } else { None };
+        StmtKind::If { cond, then, otherwise }
+    }
+
     /// `for for (…)`: one error for the second keyword, which is skipped.
     fn doubled_keyword(&mut self, keyword: Tok, name: &str) {
         if self.kind() == keyword {
