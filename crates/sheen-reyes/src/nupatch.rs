@@ -333,6 +333,7 @@ impl VertexBasis for NuPatch {
 mod tests {
     use super::*;
     use crate::quadric::tests::{bounds_hold_their_pieces, spaces, UNIT_TC};
+    use crate::testing::CIRCLE_KNOTS;
     use sheen_math::Matrix;
     use sheen_rsl::{ParamValue, ValueType};
     use sheen_scene::{PrimVar, VarClass};
@@ -354,30 +355,14 @@ mod tests {
     /// A unit disk about (cx, cy) at z: the exact rational circle in u
     /// (nine points, quadratic) times a straight line to the centre in v.
     pub(crate) fn disk_points(cx: f32, cy: f32, r: f32, z: f32) -> Vec<[f32; 4]> {
-        let h = std::f32::consts::FRAC_1_SQRT_2;
-        let unit = [
-            (1.0, 0.0),
-            (1.0, 1.0),
-            (0.0, 1.0),
-            (-1.0, 1.0),
-            (-1.0, 0.0),
-            (-1.0, -1.0),
-            (0.0, -1.0),
-            (1.0, -1.0),
-            (1.0, 0.0),
-        ];
         let mut p = vec![];
         for scale in [r, 0.0] {
-            for (k, (x, y)) in unit.iter().enumerate() {
-                let w = if k % 2 == 1 { h } else { 1.0 };
+            for ((x, y), w) in crate::testing::unit_circle() {
                 p.push([(cx + scale * x) * w, (cy + scale * y) * w, z * w, w]);
             }
         }
         p
     }
-
-    pub(crate) const CIRCLE_KNOTS: [f32; 12] =
-        [0.0, 0.0, 0.0, 0.25, 0.25, 0.5, 0.5, 0.75, 0.75, 1.0, 1.0, 1.0];
 
     fn disk(m: Matrix) -> Box<dyn Surface> {
         let u = Direction { count: 9, order: 3, knots: &CIRCLE_KNOTS, range: (0.0, 1.0) };

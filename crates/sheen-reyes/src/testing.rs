@@ -134,3 +134,44 @@ pub fn orthographic_camera(size: u32, window: [f32; 4]) -> crate::camera::Camera
     };
     crate::camera::Camera::new(&options, &camera, &sheen_diag::CollectingReporter::default())
 }
+
+/// Knots of [`unit_circle`]: quadratic, a double knot at each quarter.
+pub const CIRCLE_KNOTS: [f32; 12] = [0.0, 0.0, 0.0, 0.25, 0.25, 0.5, 0.5, 0.75, 0.75, 1.0, 1.0, 1.0];
+
+/// The exact rational unit circle as a quadratic NURBS over
+/// [`CIRCLE_KNOTS`]: nine control points (x, y), counter-clockwise from
+/// (1, 0), each with its weight (1 at the corners' neighbours, √½ at the
+/// corners of the square).
+pub fn unit_circle() -> [((f32, f32), f32); 9] {
+    let h = std::f32::consts::FRAC_1_SQRT_2;
+    let unit = [
+        (1.0, 0.0),
+        (1.0, 1.0),
+        (0.0, 1.0),
+        (-1.0, 1.0),
+        (-1.0, 0.0),
+        (-1.0, -1.0),
+        (0.0, -1.0),
+        (1.0, -1.0),
+        (1.0, 0.0),
+    ];
+    std::array::from_fn(|k| (unit[k], if k % 2 == 1 { h } else { 1.0 }))
+}
+
+/// One trim loop: the circle of radius r about (cu, cv) in parameter space,
+/// removing its inside (or, with `sense_outside`, its outside).
+pub fn trim_circle(cu: f32, cv: f32, r: f32, sense_outside: bool) -> sheen_scene::TrimCurves {
+    let circle = unit_circle();
+    sheen_scene::TrimCurves {
+        ncurves: vec![1],
+        order: vec![3],
+        knot: CIRCLE_KNOTS.to_vec(),
+        min: vec![0.0],
+        max: vec![1.0],
+        n: vec![9],
+        u: circle.iter().map(|((x, _), w)| (cu + r * x) * w).collect(),
+        v: circle.iter().map(|((_, y), w)| (cv + r * y) * w).collect(),
+        w: circle.iter().map(|(_, w)| *w).collect(),
+        sense_outside,
+    }
+}

@@ -198,35 +198,10 @@ impl TrimRegion {
 pub(crate) mod tests {
     use super::*;
 
-    /// One loop: the exact rational circle of radius r about (cu, cv) (a
-    /// quadratic NURBS of nine points, weights 1 and √½), turning
-    /// counter-clockwise.
+    /// One loop: the exact rational circle of radius r about (cu, cv),
+    /// turning counter-clockwise.
     pub(crate) fn circle(cu: f32, cv: f32, r: f32) -> TrimCurves {
-        let h = std::f32::consts::FRAC_1_SQRT_2;
-        let unit = [
-            (1.0, 0.0),
-            (1.0, 1.0),
-            (0.0, 1.0),
-            (-1.0, 1.0),
-            (-1.0, 0.0),
-            (-1.0, -1.0),
-            (0.0, -1.0),
-            (1.0, -1.0),
-            (1.0, 0.0),
-        ];
-        let w: Vec<f32> = (0..9).map(|k| if k % 2 == 1 { h } else { 1.0 }).collect();
-        TrimCurves {
-            ncurves: vec![1],
-            order: vec![3],
-            knot: vec![0.0, 0.0, 0.0, 0.25, 0.25, 0.5, 0.5, 0.75, 0.75, 1.0, 1.0, 1.0],
-            min: vec![0.0],
-            max: vec![1.0],
-            n: vec![9],
-            u: unit.iter().zip(&w).map(|(p, w)| (cu + r * p.0) * w).collect(),
-            v: unit.iter().zip(&w).map(|(p, w)| (cv + r * p.1) * w).collect(),
-            w,
-            sense_outside: false,
-        }
+        crate::testing::trim_circle(cu, cv, r, false)
     }
 
     #[test]

@@ -13,7 +13,7 @@
 
 use sheen_diag::{CollectingReporter, Diagnostic};
 use sheen_math::{Matrix, Vec3};
-use sheen_reyes::testing::{closed_form_options, frame, primitive};
+use sheen_reyes::testing::{closed_form_options, frame, primitive, trim_circle, unit_circle, CIRCLE_KNOTS};
 use sheen_reyes::{render, RenderSettings, RenderedImage};
 use sheen_scene::{Attributes, Frame, Geometry, Options, PrimVars, Projection, Quantize};
 use std::f64::consts::PI;
@@ -244,31 +244,17 @@ fn flat_patches_cover_their_areas() {
 
 #[test]
 fn a_nurbs_disk_covers_pi_r_squared() {
-    // The exact rational circle of radius 1.6 (nine points, weights 1 and
-    // √½) swept to its centre.
-    let h = std::f32::consts::FRAC_1_SQRT_2;
-    let unit = [
-        (1.0, 0.0),
-        (1.0, 1.0),
-        (0.0, 1.0),
-        (-1.0, 1.0),
-        (-1.0, 0.0),
-        (-1.0, -1.0),
-        (0.0, -1.0),
-        (1.0, -1.0),
-        (1.0, 0.0),
-    ];
+    // The exact rational circle of radius 1.6 swept to its centre.
     let mut pw = vec![];
     for scale in [1.6, 0.0] {
-        for (k, (x, y)) in unit.iter().enumerate() {
-            let w = if k % 2 == 1 { h } else { 1.0 };
+        for ((x, y), w) in unit_circle() {
             pw.extend([scale * x * w, scale * y * w, 0.0, w]);
         }
     }
     let disk = Geometry::NuPatch {
         nu: 9,
         uorder: 3,
-        uknot: vec![0.0, 0.0, 0.0, 0.25, 0.25, 0.5, 0.5, 0.75, 0.75, 1.0, 1.0, 1.0],
+        uknot: CIRCLE_KNOTS.to_vec(),
         umin: 0.0,
         umax: 1.0,
         nv: 2,
@@ -279,36 +265,6 @@ fn a_nurbs_disk_covers_pi_r_squared() {
         vars: PrimVars { list: vec![points_var("Pw", Some(4), pw)] },
     };
     close(coverage(disk, end_on(), 201, 2.0), PI * 1.6 * 1.6, 0.003, "NURBS disk");
-}
-
-/// One trim loop: the exact rational circle of radius r about (cu, cv) in
-/// parameter space.
-fn trim_circle(cu: f32, cv: f32, r: f32, outside: bool) -> sheen_scene::TrimCurves {
-    let h = std::f32::consts::FRAC_1_SQRT_2;
-    let unit = [
-        (1.0, 0.0),
-        (1.0, 1.0),
-        (0.0, 1.0),
-        (-1.0, 1.0),
-        (-1.0, 0.0),
-        (-1.0, -1.0),
-        (0.0, -1.0),
-        (1.0, -1.0),
-        (1.0, 0.0),
-    ];
-    let w: Vec<f32> = (0..9).map(|k| if k % 2 == 1 { h } else { 1.0 }).collect();
-    sheen_scene::TrimCurves {
-        ncurves: vec![1],
-        order: vec![3],
-        knot: vec![0.0, 0.0, 0.0, 0.25, 0.25, 0.5, 0.5, 0.75, 0.75, 1.0, 1.0, 1.0],
-        min: vec![0.0],
-        max: vec![1.0],
-        n: vec![9],
-        u: unit.iter().zip(&w).map(|(p, w)| (cu + r * p.0) * w).collect(),
-        v: unit.iter().zip(&w).map(|(p, w)| (cv + r * p.1) * w).collect(),
-        w,
-        sense_outside: outside,
-    }
 }
 
 #[test]
