@@ -54,6 +54,8 @@
 //! forever: absurd options and attributes are clamped with a warning, and
 //! geometry that cannot be rendered is skipped with a warning naming it.
 
+#[doc(hidden)]
+pub mod bench;
 pub mod camera;
 mod dice;
 mod hider;

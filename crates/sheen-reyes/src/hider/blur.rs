@@ -14,8 +14,9 @@ pub(crate) struct Lens {
 }
 
 impl Lens {
+    /// R·(1/zf − 1/z): the shift per unit of lens offset and raster scale.
     #[inline]
-    fn factor(&self, z: f32) -> f32 {
+    pub(crate) fn factor(&self, z: f32) -> f32 {
         self.radius * (1.0 / self.focal_distance - 1.0 / z)
     }
 

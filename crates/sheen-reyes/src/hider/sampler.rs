@@ -34,7 +34,7 @@
 use crate::camera::PixelRect;
 use crate::hider::blur::{bracket, Lens};
 use crate::hider::grid::ShadedGrid;
-use crate::hider::samples::{Cells, SampleRegion};
+use crate::hider::samples::{Cells, SampleRegion, StratumSamples, SAMPLE_PAD};
 
 /// A semi-transparent (or matte) surface seen by one sample.
 #[derive(Clone, Copy)]
@@ -51,6 +51,10 @@ struct Hit {
 }
 
 const NONE: u32 = u32::MAX;
+
+/// Samples of a row tested at once by the quad kernel (a vector of 8
+/// floats in AVX2).
+const LANES: usize = SAMPLE_PAD;
 
 /// A moving micropolygon whose box over the shutter is wider plus taller
 /// than this (raster pixels) is sampled stratum by stratum of the shutter
@@ -326,7 +330,8 @@ impl BucketSampler {
             self.depth_sum.resize(n, [0.0; 2]);
         }
         self.opaque_z.clear();
-        self.opaque_z.resize(n, f32::INFINITY);
+        // Padded, for reads of several samples at once past the last.
+        self.opaque_z.resize(n + SAMPLE_PAD, f32::INFINITY);
         // Read only where opaque_z is finite, so left as they were.
         self.opaque_key.resize(n, u64::MAX);
         self.opaque_rgba.resize(n, [0.0; 4]);
@@ -393,7 +398,11 @@ impl BucketSampler {
                     (Some(a), Some(b)) if a.sign == b.sign => {
                         let sa = shade(&a, [corners[0], corners[1], corners[2]], key);
                         let sb = shade(&b, [corners[0], corners[2], corners[3]], key | 1);
-                        self.sample_quad::<SMOOTH>(&p, [(&a, &sa), (&b, &sb)], cells, grid);
+                        if self.all_depths {
+                            self.sample_quad::<SMOOTH>(&p, [(&a, &sa), (&b, &sb)], cells, grid);
+                        } else {
+                            self.sample_quad_lanes::<SMOOTH>(&p, [(&a, &sa), (&b, &sb)], cells, grid);
+                        }
                     }
                     (a, b) => {
                         for (t, v, key) in [(a, [0, 1, 2], key), (b, [0, 2, 3], key | 1)] {
@@ -523,26 +532,41 @@ impl BucketSampler {
             let [rx, ry] = lens.map_or([0.0; 2], |l| l.coc_range(lo[2].max(self.near), hi[2]));
             let (blo, bhi) = ([lo[0] - rx, lo[1] - ry], [hi[0] + rx, hi[1] + ry]);
             let Some((px0, py0, px1, py1)) = self.region.pixels_under(blo, bhi) else { continue };
+            // With no key inside the stratum the corners move linearly
+            // from its start to its end, which places the micropolygon at
+            // each sample's time cheaply enough to weed out, eight samples
+            // at once, those it cannot cover then.
+            let linear = !times.iter().any(|&kt| kt > t0 && kt < t1);
+            let path = linear.then(|| Path { from: ends[s], to: ends[s + 1], t0, per_time: 1.0 / (t1 - t0) });
             for py in py0..=py1 {
-                for px in px0..=px1 {
-                    let idx = self.region.sample_in_stratum(s, px, py);
-                    let at = self.region.positions[idx];
-                    // Outside the stratum's box (in a pixel it only
-                    // touches): it cannot be inside.
-                    const SLACK: f32 = 1e-3;
-                    if at[0] < blo[0] - SLACK
-                        || at[0] > bhi[0] + SLACK
-                        || at[1] < blo[1] - SLACK
-                        || at[1] > bhi[1] + SLACK
-                    {
-                        continue;
+                let first = self.region.stratum_offset(s, px0, py);
+                let end = first + (px1 - px0) as usize + 1;
+                for start in (first..end).step_by(LANES) {
+                    let samples = &self.region.in_stratum;
+                    let mut candidates = match (&path, &lens) {
+                        (Some(path), Some(lens)) => {
+                            candidates::<true>(samples, start, end, [blo, bhi], Some(path), lens)
+                        }
+                        (Some(path), None) => {
+                            candidates::<false>(samples, start, end, [blo, bhi], Some(path), &NO_LENS)
+                        }
+                        (None, _) => candidates::<false>(samples, start, end, [blo, bhi], None, &NO_LENS),
+                    };
+                    while candidates != 0 {
+                        let k = candidates.trailing_zeros() as usize;
+                        candidates &= candidates - 1;
+                        let idx = self.region.sample_at_offset(start + k);
+                        let at = self.region.positions[idx];
+                        let mut p = at_time(self.region.times[idx]);
+                        if let Some(lens) = &lens {
+                            let l = self.region.lens[idx];
+                            p = p.map(|q| lens.shift(q, l));
+                        }
+                        if outside_box(at, &p) {
+                            continue;
+                        }
+                        self.sample_moved(idx, at, &p, corners, key, grid);
                     }
-                    let mut p = at_time(self.region.times[idx]);
-                    if let Some(lens) = &lens {
-                        let l = self.region.lens[idx];
-                        p = p.map(|q| lens.shift(q, l));
-                    }
-                    self.sample_moved(idx, at, &p, corners, key, grid);
                 }
             }
         }
@@ -621,6 +645,68 @@ impl BucketSampler {
         });
     }
 
+    /// [`BucketSampler::sample_quad`] for `LANES` samples of a row at a
+    /// time: the edge tests, the depth and its comparison with the
+    /// samples' opaque depth run over all of them at once (the compiler
+    /// vectorizes the lane loop); only the samples that pass go on, one by
+    /// one, to [`BucketSampler::sample_at_depth`]. Not for `all_depths`,
+    /// where hidden surfaces count too.
+    #[inline]
+    fn sample_quad_lanes<const SMOOTH: bool>(
+        &mut self,
+        quad: &[[f32; 3]; 4],
+        ab: [(&Triangle, &Shading); 2],
+        cells: Cells,
+        grid: &ShadedGrid,
+    ) {
+        let [(a, sa), (b, sb)] = ab;
+        // Both shadings are anchored at the quad's first corner.
+        let origin = sa.origin;
+        let (xs, ys) = (self.region.xs, self.region.ys as f32);
+        let (near, far) = (self.near, self.far);
+        let spans = RowSpans::new(quad);
+        for gy in cells.y0..=cells.y1 {
+            let Some((lo, hi)) = spans.span(gy as f32 / ys, (gy + 1) as f32 / ys) else { continue };
+            let (c0, c1) = SampleRegion::cells(lo, hi, xs, cells.x0, cells.x1 - cells.x0 + 1);
+            if c0 > c1 {
+                continue;
+            }
+            let first = self.region.index_of_cell(c0, gy);
+            let end = first + (c1 - c0) as usize + 1;
+            for start in (first..end).step_by(LANES) {
+                let lanes = |v: &[f32]| -> [f32; LANES] { std::array::from_fn(|k| v[start + k]) };
+                let (x, y, oz) =
+                    (lanes(&self.region.sample_x), lanes(&self.region.sample_y), lanes(&self.opaque_z));
+                let mut z = [0.0f32; LANES];
+                let mut on_a = [false; LANES];
+                let mut passed = 0u32;
+                for k in 0..LANES {
+                    // The same expressions, in the same order, as the
+                    // one-sample path: the same bits.
+                    let side_a = a.edges[2].inside(x[k], y[k]);
+                    let inside = if side_a {
+                        a.edges[0].inside(x[k], y[k]) & a.edges[1].inside(x[k], y[k])
+                    } else {
+                        b.edges[1].inside(x[k], y[k]) & b.edges[2].inside(x[k], y[k])
+                    };
+                    let za = sa.z + (x[k] - origin[0]) * sa.dz[0] + (y[k] - origin[1]) * sa.dz[1];
+                    let zb = sb.z + (x[k] - origin[0]) * sb.dz[0] + (y[k] - origin[1]) * sb.dz[1];
+                    let zk = if side_a { za } else { zb };
+                    let keep = inside & (zk >= near) & (zk <= far) & (zk <= oz[k]) & (start + k < end);
+                    z[k] = zk;
+                    on_a[k] = side_a;
+                    passed |= (keep as u32) << k;
+                }
+                while passed != 0 {
+                    let k = passed.trailing_zeros() as usize;
+                    passed &= passed - 1;
+                    let sh = if on_a[k] { sa } else { sb };
+                    self.sample_at_depth::<SMOOTH>(start + k, [x[k], y[k]], z[k], sh, grid);
+                }
+            }
+        }
+    }
+
     #[inline]
     fn sample_triangle<const SMOOTH: bool>(
         &mut self,
@@ -672,10 +758,26 @@ impl BucketSampler {
         if !(z >= self.near && z <= self.far) {
             return;
         }
-        let colour = |ch: usize| if SMOOTH { sh.at(at, sh.planes[ch], sh.base[ch]) } else { sh.base[ch] };
         if self.all_depths {
+            let colour = |ch: usize| if SMOOTH { sh.at(at, sh.planes[ch], sh.base[ch]) } else { sh.base[ch] };
             self.track_depth(idx, z, [colour(3), colour(4), colour(5)]);
         }
+        self.sample_at_depth::<SMOOTH>(idx, at, z, sh, grid);
+    }
+
+    /// A sample inside a triangle at depth z within the clipping planes:
+    /// compared with the sample's opaque surface, its colour found, and
+    /// the hit recorded.
+    #[inline]
+    fn sample_at_depth<const SMOOTH: bool>(
+        &mut self,
+        idx: usize,
+        at: [f32; 2],
+        z: f32,
+        sh: &Shading,
+        grid: &ShadedGrid,
+    ) {
+        let colour = |ch: usize| if SMOOTH { sh.at(at, sh.planes[ch], sh.base[ch]) } else { sh.base[ch] };
         let oz = self.opaque_z[idx];
         if z > oz || (z == oz && sh.key > self.opaque_key[idx]) {
             return;
@@ -872,6 +974,91 @@ impl BucketSampler {
             DepthFilter::Midpoint => n0,
         }
     }
+}
+
+/// A micropolygon's corners at the start and the end of a time stratum in
+/// which they move linearly.
+struct Path {
+    from: [[f32; 3]; 4],
+    to: [[f32; 3]; 4],
+    t0: f32,
+    per_time: f32,
+}
+
+/// A lens that shifts nothing, for the kernels' lens-free instances.
+const NO_LENS: Lens = Lens { radius: 0.0, focal_distance: 1.0, scale: [0.0; 2] };
+
+/// Of the `LANES` samples from `start` (those before `end`) of a time
+/// stratum's order, the bits of those inside the raster box `bounds`
+/// (with the slack of the one-sample test) and, given the micropolygon's
+/// `path` through the stratum, inside its box where it is at their time.
+/// The second test is only a filter, loose by far more than rounding:
+/// what passes is tested exactly.
+#[inline]
+fn candidates<const LENS: bool>(
+    samples: &StratumSamples,
+    start: usize,
+    end: usize,
+    bounds: [[f32; 2]; 2],
+    path: Option<&Path>,
+    lens: &Lens,
+) -> u32 {
+    const SLACK: f32 = 1e-3;
+    const LOOSE: f32 = 1e-2;
+    let lanes = |v: &[f32]| -> [f32; LANES] { std::array::from_fn(|k| v[start + k]) };
+    let (x, y) = (lanes(&samples.x), lanes(&samples.y));
+    let [lo, hi] = bounds;
+    let mut inside: [bool; LANES] = std::array::from_fn(|k| {
+        (start + k < end)
+            & (x[k] >= lo[0] - SLACK)
+            & (x[k] <= hi[0] + SLACK)
+            & (y[k] >= lo[1] - SLACK)
+            & (y[k] <= hi[1] + SLACK)
+    });
+    if let Some(path) = path {
+        let t = lanes(&samples.t);
+        let (lx, ly) = if LENS {
+            (lanes(&samples.lens_x), lanes(&samples.lens_y))
+        } else {
+            ([0.0; LANES], [0.0; LANES])
+        };
+        for k in 0..LANES {
+            let f = (t[k] - path.t0) * path.per_time;
+            let (mut x0, mut y0, mut x1, mut y1) =
+                (f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY);
+            for (a, b) in path.from.iter().zip(&path.to) {
+                let mut cx = a[0] + (b[0] - a[0]) * f;
+                let mut cy = a[1] + (b[1] - a[1]) * f;
+                if LENS {
+                    let g = lens.factor(a[2] + (b[2] - a[2]) * f);
+                    cx += lx[k] * lens.scale[0] * g;
+                    cy += ly[k] * lens.scale[1] * g;
+                }
+                x0 = x0.min(cx);
+                x1 = x1.max(cx);
+                y0 = y0.min(cy);
+                y1 = y1.max(cy);
+            }
+            inside[k] &=
+                (x[k] >= x0 - LOOSE) & (x[k] <= x1 + LOOSE) & (y[k] >= y0 - LOOSE) & (y[k] <= y1 + LOOSE);
+        }
+    }
+    inside.iter().enumerate().fold(0, |bits, (k, &on)| bits | (on as u32) << k)
+}
+
+/// Whether `at` lies outside the box of `quad` by more than rounding (so
+/// that no test of its triangles could count it inside).
+#[inline]
+fn outside_box(at: [f32; 2], quad: &[[f32; 3]; 4]) -> bool {
+    const SLACK: f32 = 1e-3;
+    let (mut x0, mut y0, mut x1, mut y1) = (quad[0][0], quad[0][1], quad[0][0], quad[0][1]);
+    for q in &quad[1..] {
+        x0 = x0.min(q[0]);
+        x1 = x1.max(q[0]);
+        y0 = y0.min(q[1]);
+        y1 = y1.max(q[1]);
+    }
+    at[0] < x0 - SLACK || at[0] > x1 + SLACK || at[1] < y0 - SLACK || at[1] > y1 + SLACK
 }
 
 #[inline]

@@ -18,6 +18,10 @@ use crate::{floor, rng};
 /// middle.
 pub(crate) const LATTICE: u32 = 512;
 
+/// Values past the last sample in per-sample arrays read several samples
+/// at a time.
+pub(super) const SAMPLE_PAD: usize = 8;
+
 /// The samples of a rectangle of pixels: `xs × ys` strata per pixel, one
 /// sample per stratum. Stratum (gx, gy) — "cell" — lies in pixel
 /// (⌊gx/xs⌋, ⌊gy/ys⌋); cells are stored row by row.
@@ -30,7 +34,13 @@ pub(crate) struct SampleRegion {
     gy0: i32,
     gw: i32,
     gh: i32,
+    /// The pixels whose samples these are.
+    rect: PixelRect,
     pub(super) positions: Vec<[f32; 2]>,
+    /// The positions' x and y apart, followed by `SAMPLE_PAD` NaNs (which
+    /// no edge test passes), for tests of several samples at once.
+    pub(super) sample_x: Vec<f32>,
+    pub(super) sample_y: Vec<f32>,
     /// The raster box of the region's pixels, grown by a pixel: a box
     /// outside it meets no sample.
     reach: [f32; 4],
@@ -46,6 +56,22 @@ pub(crate) struct SampleRegion {
     /// by stratum, pixels row by row.
     shutter: Option<(f32, f32)>,
     by_time: Vec<u32>,
+    /// In `by_time`'s order, each sample's x, y, time and lens point,
+    /// followed by `SAMPLE_PAD` NaNs: a time stratum's samples along a row
+    /// of pixels lie side by side, to be tested several at once.
+    pub(super) in_stratum: StratumSamples,
+}
+
+/// The samples of the region in time-stratum order (see
+/// [`SampleRegion::stratum_offset`]), component by component.
+#[derive(Default)]
+pub(crate) struct StratumSamples {
+    pub x: Vec<f32>,
+    pub y: Vec<f32>,
+    pub t: Vec<f32>,
+    /// Empty without depth of field.
+    pub lens_x: Vec<f32>,
+    pub lens_y: Vec<f32>,
 }
 
 impl SampleRegion {
@@ -66,7 +92,10 @@ impl SampleRegion {
             gy0: pixels.y0 * ys,
             gw: pixels.width() as i32 * xs,
             gh: pixels.height() as i32 * ys,
+            rect: pixels,
             positions: std::mem::take(&mut self.positions),
+            sample_x: std::mem::take(&mut self.sample_x),
+            sample_y: std::mem::take(&mut self.sample_y),
             reach: [
                 pixels.x0 as f32 - 1.0,
                 pixels.y0 as f32 - 1.0,
@@ -78,6 +107,7 @@ impl SampleRegion {
             lens: std::mem::take(&mut self.lens),
             shutter: None,
             by_time: std::mem::take(&mut self.by_time),
+            in_stratum: std::mem::take(&mut self.in_stratum),
         };
         self.by_time.clear();
         self.positions.clear();
@@ -113,6 +143,12 @@ impl SampleRegion {
                 }
             }
         }
+        self.sample_x.clear();
+        self.sample_y.clear();
+        self.sample_x.extend(self.positions.iter().map(|p| p[0]));
+        self.sample_y.extend(self.positions.iter().map(|p| p[1]));
+        self.sample_x.resize(n + SAMPLE_PAD, f32::NAN);
+        self.sample_y.resize(n + SAMPLE_PAD, f32::NAN);
     }
 
     /// Gives every sample of the region a time in `shutter` (when it
@@ -163,6 +199,29 @@ impl SampleRegion {
                 }
             }
         }
+        let t = &mut self.in_stratum;
+        for v in [&mut t.x, &mut t.y, &mut t.t, &mut t.lens_x, &mut t.lens_y] {
+            v.clear();
+        }
+        if shutter.is_some() {
+            for &i in &self.by_time {
+                let i = i as usize;
+                t.x.push(self.positions[i][0]);
+                t.y.push(self.positions[i][1]);
+                t.t.push(self.times[i]);
+                if lens {
+                    t.lens_x.push(self.lens[i][0]);
+                    t.lens_y.push(self.lens[i][1]);
+                }
+            }
+            for v in [&mut t.x, &mut t.y, &mut t.t] {
+                v.resize(n + SAMPLE_PAD, f32::NAN);
+            }
+            if lens {
+                t.lens_x.resize(n + SAMPLE_PAD, 0.0);
+                t.lens_y.resize(n + SAMPLE_PAD, 0.0);
+            }
+        }
     }
 
     pub(crate) fn len(&self) -> usize {
@@ -181,12 +240,20 @@ impl SampleRegion {
         self.shutter.filter(|_| !self.by_time.is_empty())
     }
 
-    /// The sample of pixel (px, py) (in the region) in time stratum `s`.
+    /// The sample at `offset` in the stratum order.
     #[inline]
-    pub(super) fn sample_in_stratum(&self, s: usize, px: i32, py: i32) -> usize {
-        let (pw, ph) = (self.gw / self.xs, self.gh / self.ys);
-        let (px0, py0) = (self.gx0.div_euclid(self.xs), self.gy0.div_euclid(self.ys));
-        self.by_time[s * (pw * ph) as usize + ((py - py0) * pw + (px - px0)) as usize] as usize
+    pub(super) fn sample_at_offset(&self, offset: usize) -> usize {
+        self.by_time[offset] as usize
+    }
+
+    /// Where the sample of pixel (px, py) in time stratum `s` is in the
+    /// stratum order of `by_time` and `in_stratum`: stratum by stratum,
+    /// pixels row by row, so that pixel (px + 1, py) comes next.
+    #[inline]
+    pub(super) fn stratum_offset(&self, s: usize, px: i32, py: i32) -> usize {
+        let pixels = self.pixels();
+        let pw = pixels.x1 - pixels.x0;
+        s * (pw * (pixels.y1 - pixels.y0)) as usize + ((py - pixels.y0) * pw + (px - pixels.x0)) as usize
     }
 
     /// The region's pixels whose samples the raster box [lo, hi] may hold
@@ -202,8 +269,7 @@ impl SampleRegion {
 
     /// The pixels whose samples the region holds.
     pub(crate) fn pixels(&self) -> PixelRect {
-        let (x0, y0) = (self.gx0.div_euclid(self.xs), self.gy0.div_euclid(self.ys));
-        PixelRect { x0, y0, x1: x0 + self.gw / self.xs, y1: y0 + self.gh / self.ys }
+        self.rect
     }
 
     /// The samples of pixel (px, py), which must be in the region.
