@@ -34,7 +34,7 @@
 use crate::camera::PixelRect;
 use crate::hider::blur::{bracket, Lens};
 use crate::hider::grid::ShadedGrid;
-use crate::hider::samples::{Cells, SampleRegion, StratumSamples, SAMPLE_PAD};
+use crate::hider::samples::{Cells, SampleLanes, SampleRegion, SAMPLE_PAD};
 
 /// A semi-transparent (or matte) surface seen by one sample.
 #[derive(Clone, Copy)]
@@ -135,8 +135,9 @@ pub(crate) struct BucketSampler {
     near: f32,
     far: f32,
     /// Scratch: a moving micropolygon's corners at the ends of the time
-    /// strata.
+    /// strata, and at its motion keys.
     stratum_ends: Vec<[[f32; 3]; 4]>,
+    key_corners: Vec<[[f32; 3]; 4]>,
 }
 
 /// Where the output variables of a hit come from.
@@ -432,6 +433,7 @@ impl BucketSampler {
         };
         let times: &[f32] = grid.motion.as_ref().map_or(&[], |m| &m.times);
         let near = self.near;
+        let mut key_corners = std::mem::take(&mut self.key_corners);
         for j in 0..nv {
             for i in 0..nu {
                 let m = j * nu + i;
@@ -440,12 +442,14 @@ impl BucketSampler {
                 }
                 let v00 = j * (nu + 1) + i;
                 let corners = [v00, v00 + 1, v00 + nu + 2, v00 + nu + 1];
+                key_corners.clear();
+                key_corners.extend(keys.iter().map(|key| corners.map(|k| key[k])));
                 let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-                for key in keys {
-                    for &k in &corners {
+                for quad in &key_corners {
+                    for q in quad {
                         for c in 0..3 {
-                            lo[c] = lo[c].min(key[k][c]);
-                            hi[c] = hi[c].max(key[k][c]);
+                            lo[c] = lo[c].min(q[c]);
+                            hi[c] = hi[c].max(q[c]);
                         }
                     }
                 }
@@ -456,55 +460,85 @@ impl BucketSampler {
                     continue;
                 }
                 let key = key_base | (m as u64) << 1;
+                let motion = Motion { corners: &key_corners, times, lens };
                 // Moving far: each time stratum meets only where the
                 // micropolygon is during it.
                 if !times.is_empty() && (hi[0] - lo[0]) + (hi[1] - lo[1]) > STRATIFY_BEYOND {
-                    self.sample_by_time(keys, times, corners, lens, key, grid);
+                    self.sample_by_time(&motion, corners, key, grid);
                     continue;
                 }
+                let sweep = match key_corners.as_slice() {
+                    [still] => Sweep::new(still, still, [0.0; 2], lens, near),
+                    [from, to] => Sweep::new(from, to, [times[0], times[1]], lens, near),
+                    _ => None,
+                };
                 for gy in cells.y0..=cells.y1 {
-                    let row = self.region.index_of_cell(cells.x0, gy);
-                    for idx in row..=row + (cells.x1 - cells.x0) as usize {
-                        let mut p = match times.len() {
-                            0 => corners.map(|k| keys[0][k]),
-                            _ => {
-                                let (a, b, f) = bracket(times, self.region.times[idx]);
-                                corners.map(|k| lerp3(keys[a][k], keys[b][k], f))
-                            }
+                    let first = self.region.index_of_cell(cells.x0, gy);
+                    let end = first + (cells.x1 - cells.x0) as usize + 1;
+                    for start in (first..end).step_by(LANES) {
+                        let live = lanes_before(start, end);
+                        let samples = &self.region.in_cells;
+                        let covered = match &sweep {
+                            Some(sweep) => sweep.may_cover(samples, start, live),
+                            None => motion.covering(samples, start, live),
                         };
-                        if let Some(lens) = &lens {
-                            let l = self.region.lens[idx];
-                            p = p.map(|q| lens.shift(q, l));
-                        }
-                        let at = self.region.positions[idx];
-                        self.sample_moved(idx, at, &p, corners, key, grid);
+                        self.sample_covered(covered, start, |_, k| k, &motion, corners, key, grid);
                     }
                 }
             }
         }
+        self.key_corners = key_corners;
     }
 
-    /// Samples a moving micropolygon (its corners `corners` at `keys`)
-    /// stratum by stratum of the shutter: each pixel's sample of a time
-    /// stratum is tested only when it lies under where the micropolygon
-    /// goes during that stratum (its corners at the stratum's ends and the
-    /// keys between: they move linearly in between), grown by the lens.
-    /// The samples that can see it are the ones the whole box would test,
-    /// so the picture is the same; the cost follows the area swept.
-    fn sample_by_time(
+    /// Tests exactly, one by one, the samples `start + k` (k the bits of
+    /// `covered`, `index` mapping them to sample indices) against the
+    /// micropolygon where it is for each, and records the hits.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn sample_covered(
         &mut self,
-        keys: &[Vec<[f32; 3]>],
-        times: &[f32],
+        mut covered: u32,
+        start: usize,
+        index: impl Fn(&SampleRegion, usize) -> usize,
+        motion: &Motion,
         corners: [usize; 4],
-        lens: Option<Lens>,
         key: u64,
         grid: &ShadedGrid,
     ) {
+        while covered != 0 {
+            let k = covered.trailing_zeros() as usize;
+            covered &= covered - 1;
+            let idx = index(&self.region, start + k);
+            let at = self.region.positions[idx];
+            let mut p = match motion.times.len() {
+                0 => motion.corners[0],
+                _ => {
+                    let (a, b, f) = bracket(motion.times, self.region.times[idx]);
+                    std::array::from_fn(|c| lerp3(motion.corners[a][c], motion.corners[b][c], f))
+                }
+            };
+            if let Some(lens) = &motion.lens {
+                let l = self.region.lens[idx];
+                p = p.map(|q| lens.shift(q, l));
+            }
+            self.sample_moved(idx, at, &p, corners, key, grid);
+        }
+    }
+
+    /// Samples a moving micropolygon stratum by stratum of the shutter:
+    /// each pixel's sample of a time stratum is tested only when it lies
+    /// under where the micropolygon goes during that stratum (its corners
+    /// at the stratum's ends and the keys between: they move linearly in
+    /// between), grown by the lens. The samples that can see it are the
+    /// ones the whole box would test, so the picture is the same; the cost
+    /// follows the area swept.
+    fn sample_by_time(&mut self, motion: &Motion, corners: [usize; 4], key: u64, grid: &ShadedGrid) {
         let Some((open, close)) = self.region.shutter() else { return };
+        let (times, lens) = (motion.times, motion.lens);
         let count = self.region.strata();
         let at_time = |t: f32| -> [[f32; 3]; 4] {
             let (a, b, f) = bracket(times, t);
-            corners.map(|k| lerp3(keys[a][k], keys[b][k], f))
+            std::array::from_fn(|c| lerp3(motion.corners[a][c], motion.corners[b][c], f))
         };
         // The corners at the strata's ends, each end shared by two strata.
         let time_of = |s: usize| open + (close - open) * (s as f32 / count as f32);
@@ -524,49 +558,31 @@ impl BucketSampler {
             };
             grow(&ends[s]);
             grow(&ends[s + 1]);
-            for &kt in times {
+            for (&kt, quad) in times.iter().zip(motion.corners) {
                 if kt > t0 && kt < t1 {
-                    grow(&at_time(kt));
+                    grow(quad);
                 }
             }
             let [rx, ry] = lens.map_or([0.0; 2], |l| l.coc_range(lo[2].max(self.near), hi[2]));
             let (blo, bhi) = ([lo[0] - rx, lo[1] - ry], [hi[0] + rx, hi[1] + ry]);
             let Some((px0, py0, px1, py1)) = self.region.pixels_under(blo, bhi) else { continue };
             // With no key inside the stratum the corners move linearly
-            // from its start to its end, which places the micropolygon at
-            // each sample's time cheaply enough to weed out, eight samples
-            // at once, those it cannot cover then.
+            // from its start to its end: a cheap stand-in weeds out the
+            // samples it cannot cover before the exact test.
             let linear = !times.iter().any(|&kt| kt > t0 && kt < t1);
-            let path = linear.then(|| Path { from: ends[s], to: ends[s + 1], t0, per_time: 1.0 / (t1 - t0) });
+            let sweep = if linear { Sweep::new(&ends[s], &ends[s + 1], [t0, t1], lens, self.near) } else { None };
             for py in py0..=py1 {
                 let first = self.region.stratum_offset(s, px0, py);
                 let end = first + (px1 - px0) as usize + 1;
                 for start in (first..end).step_by(LANES) {
                     let samples = &self.region.in_stratum;
-                    let mut candidates = match (&path, &lens) {
-                        (Some(path), Some(lens)) => {
-                            candidates::<true>(samples, start, end, [blo, bhi], Some(path), lens)
-                        }
-                        (Some(path), None) => {
-                            candidates::<false>(samples, start, end, [blo, bhi], Some(path), &NO_LENS)
-                        }
-                        (None, _) => candidates::<false>(samples, start, end, [blo, bhi], None, &NO_LENS),
+                    let live = in_box(samples, start, end, [blo, bhi]);
+                    let covered = match &sweep {
+                        Some(sweep) => sweep.may_cover(samples, start, live),
+                        None => motion.covering(samples, start, live),
                     };
-                    while candidates != 0 {
-                        let k = candidates.trailing_zeros() as usize;
-                        candidates &= candidates - 1;
-                        let idx = self.region.sample_at_offset(start + k);
-                        let at = self.region.positions[idx];
-                        let mut p = at_time(self.region.times[idx]);
-                        if let Some(lens) = &lens {
-                            let l = self.region.lens[idx];
-                            p = p.map(|q| lens.shift(q, l));
-                        }
-                        if outside_box(at, &p) {
-                            continue;
-                        }
-                        self.sample_moved(idx, at, &p, corners, key, grid);
-                    }
+                    let index = |region: &SampleRegion, offset| region.sample_at_offset(offset);
+                    self.sample_covered(covered, start, index, motion, corners, key, grid);
                 }
             }
         }
@@ -676,7 +692,7 @@ impl BucketSampler {
             for start in (first..end).step_by(LANES) {
                 let lanes = |v: &[f32]| -> [f32; LANES] { std::array::from_fn(|k| v[start + k]) };
                 let (x, y, oz) =
-                    (lanes(&self.region.sample_x), lanes(&self.region.sample_y), lanes(&self.opaque_z));
+                    (lanes(&self.region.in_cells.x), lanes(&self.region.in_cells.y), lanes(&self.opaque_z));
                 let mut z = [0.0f32; LANES];
                 let mut on_a = [false; LANES];
                 let mut passed = 0u32;
@@ -976,89 +992,285 @@ impl BucketSampler {
     }
 }
 
-/// A micropolygon's corners at the start and the end of a time stratum in
-/// which they move linearly.
-struct Path {
-    from: [[f32; 3]; 4],
-    to: [[f32; 3]; 4],
-    t0: f32,
-    per_time: f32,
+/// A moving or defocused micropolygon: its corners at each motion key
+/// (one set, with no `times`, when it does not move) and the lens.
+struct Motion<'a> {
+    corners: &'a [[[f32; 3]; 4]],
+    times: &'a [f32],
+    lens: Option<Lens>,
 }
 
-/// A lens that shifts nothing, for the kernels' lens-free instances.
+/// A lens that shifts nothing, for the kernel's lens-free instances.
 const NO_LENS: Lens = Lens { radius: 0.0, focal_distance: 1.0, scale: [0.0; 2] };
 
-/// Of the `LANES` samples from `start` (those before `end`) of a time
-/// stratum's order, the bits of those inside the raster box `bounds`
-/// (with the slack of the one-sample test) and, given the micropolygon's
-/// `path` through the stratum, inside its box where it is at their time.
-/// The second test is only a filter, loose by far more than rounding:
-/// what passes is tested exactly.
-#[inline]
-fn candidates<const LENS: bool>(
-    samples: &StratumSamples,
-    start: usize,
-    end: usize,
-    bounds: [[f32; 2]; 2],
-    path: Option<&Path>,
-    lens: &Lens,
-) -> u32 {
-    const SLACK: f32 = 1e-3;
-    const LOOSE: f32 = 1e-2;
-    let lanes = |v: &[f32]| -> [f32; LANES] { std::array::from_fn(|k| v[start + k]) };
-    let (x, y) = (lanes(&samples.x), lanes(&samples.y));
-    let [lo, hi] = bounds;
-    let mut inside: [bool; LANES] = std::array::from_fn(|k| {
-        (start + k < end)
-            & (x[k] >= lo[0] - SLACK)
-            & (x[k] <= hi[0] + SLACK)
-            & (y[k] >= lo[1] - SLACK)
-            & (y[k] <= hi[1] + SLACK)
-    });
-    if let Some(path) = path {
-        let t = lanes(&samples.t);
-        let (lx, ly) = if LENS {
-            (lanes(&samples.lens_x), lanes(&samples.lens_y))
-        } else {
-            ([0.0; LANES], [0.0; LANES])
-        };
-        for k in 0..LANES {
-            let f = (t[k] - path.t0) * path.per_time;
-            let (mut x0, mut y0, mut x1, mut y1) =
-                (f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY);
-            for (a, b) in path.from.iter().zip(&path.to) {
-                let mut cx = a[0] + (b[0] - a[0]) * f;
-                let mut cy = a[1] + (b[1] - a[1]) * f;
-                if LENS {
-                    let g = lens.factor(a[2] + (b[2] - a[2]) * f);
-                    cx += lx[k] * lens.scale[0] * g;
-                    cy += ly[k] * lens.scale[1] * g;
-                }
-                x0 = x0.min(cx);
-                x1 = x1.max(cx);
-                y0 = y0.min(cy);
-                y1 = y1.max(cy);
-            }
-            inside[k] &=
-                (x[k] >= x0 - LOOSE) & (x[k] <= x1 + LOOSE) & (y[k] >= y0 - LOOSE) & (y[k] <= y1 + LOOSE);
+impl Motion<'_> {
+    /// Of the `LANES` samples of `lanes` from `start`, the bits of those in
+    /// `live` that the micropolygon covers where it is at each one's time
+    /// and lens point — computed by the same expressions in the same order
+    /// as [`BucketSampler::sample_moved`] and what feeds it (the key
+    /// bracket, the linear motion, the lens shift, the triangles' edge
+    /// functions), so the same bits, eight samples at once.
+    #[inline]
+    fn covering(&self, lanes: &SampleLanes, start: usize, live: u32) -> u32 {
+        if live == 0 {
+            return 0;
         }
+        let Some(&first_time) = self.times.first() else {
+            let quad = &self.corners[0];
+            return match &self.lens {
+                Some(lens) => covering::<false, true>(lanes, start, live, [quad, quad], [0.0; 2], lens),
+                None => covering::<false, false>(lanes, start, live, [quad, quad], [0.0; 2], &NO_LENS),
+            };
+        };
+        // The samples by the keys around their times, as `bracket` picks
+        // them: stretch 0 before the first key, k between keys k−1 and k,
+        // times.len() past the last.
+        let t: [f32; LANES] = std::array::from_fn(|k| lanes.t[start + k]);
+        let stretch: [usize; LANES] = std::array::from_fn(|k| {
+            let t = t[k];
+            if t <= first_time {
+                0
+            } else {
+                self.times.iter().filter(|&&kt| kt <= t).count()
+            }
+        });
+        let last = self.times.len() - 1;
+        let mut todo = live;
+        let mut covered = 0;
+        while todo != 0 {
+            let k = stretch[todo.trailing_zeros() as usize];
+            let same = (0..LANES).fold(0, |bits, j| bits | ((stretch[j] == k) as u32) << j) & todo;
+            todo &= !same;
+            let (a, b, span) = match k {
+                0 => (0, 0, [0.0; 2]),
+                k if k > last => (last, last, [0.0; 2]),
+                k => (k - 1, k, [self.times[k - 1], self.times[k]]),
+            };
+            let quads = [&self.corners[a], &self.corners[b]];
+            covered |= match &self.lens {
+                Some(lens) => covering::<true, true>(lanes, start, same, quads, span, lens),
+                None => covering::<true, false>(lanes, start, same, quads, span, &NO_LENS),
+            };
+        }
+        covered
     }
-    inside.iter().enumerate().fold(0, |bits, (k, &on)| bits | (on as u32) << k)
 }
 
-/// Whether `at` lies outside the box of `quad` by more than rounding (so
-/// that no test of its triangles could count it inside).
-#[inline]
-fn outside_box(at: [f32; 2], quad: &[[f32; 3]; 4]) -> bool {
-    const SLACK: f32 = 1e-3;
-    let (mut x0, mut y0, mut x1, mut y1) = (quad[0][0], quad[0][1], quad[0][0], quad[0][1]);
-    for q in &quad[1..] {
-        x0 = x0.min(q[0]);
-        x1 = x1.max(q[0]);
-        y0 = y0.min(q[1]);
-        y1 = y1.max(q[1]);
+/// A stand-in for a micropolygon whose corners move linearly from `from`
+/// (at time t0) to `to` (at t1), for weeding out samples cheaply: the box
+/// of its corners at t0 carried along by its first corner's motion, grown
+/// by how far the other corners' motions stray from that one and by the
+/// rounding of the exact test's arithmetic; through the lens, shifted by
+/// the middle of the shifts its depths can take, grown by half their range.
+/// Every sample the exact test counts inside passes.
+struct Sweep {
+    lo: [f32; 2],
+    hi: [f32; 2],
+    motion: [f32; 2],
+    grow: [f32; 2],
+    t0: f32,
+    per_time: f32,
+    /// Raster shift per unit of lens offset, its middle and half-range.
+    lens_mid: [f32; 2],
+    lens_half: [f32; 2],
+}
+
+impl Sweep {
+    /// `None` where the stand-in could be wrong: corners before the near
+    /// plane (the exact test shifts them by the lens without bound) or
+    /// values out of range.
+    fn new(
+        from: &[[f32; 3]; 4],
+        to: &[[f32; 3]; 4],
+        span: [f32; 2],
+        lens: Option<Lens>,
+        near: f32,
+    ) -> Option<Sweep> {
+        let motion = [to[0][0] - from[0][0], to[0][1] - from[0][1]];
+        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+        let (mut z0, mut z1) = (f32::INFINITY, f32::NEG_INFINITY);
+        let (mut stray, mut size) = ([0.0f32; 2], 0.0f32);
+        for (a, b) in from.iter().zip(to) {
+            for c in 0..2 {
+                lo[c] = lo[c].min(a[c]);
+                hi[c] = hi[c].max(a[c]);
+                stray[c] = stray[c].max(((b[c] - a[c]) - motion[c]).abs());
+                size = size.max(a[c].abs()).max(b[c].abs());
+            }
+            (z0, z1) = (z0.min(a[2]).min(b[2]), z1.max(a[2]).max(b[2]));
+        }
+        let (mut lens_mid, mut lens_half) = ([0.0; 2], [0.0; 2]);
+        if let Some(lens) = lens {
+            if !(z0 >= near && z0 > 0.0) {
+                return None;
+            }
+            let (g0, g1) = (lens.factor(z0), lens.factor(z1));
+            let (mid, half) = (0.5 * (g0 + g1), 0.5 * (g1 - g0).abs());
+            lens_mid = [lens.scale[0] * mid, lens.scale[1] * mid];
+            lens_half = [lens.scale[0].abs() * half, lens.scale[1].abs() * half];
+            size = size.max(lens_mid[0].abs() + lens_half[0]).max(lens_mid[1].abs() + lens_half[1]);
+        }
+        // Far more than the rounding of a few operations on values of
+        // this size.
+        let slack = 1e-2 + 1e-5 * size;
+        let sweep = Sweep {
+            lo,
+            hi,
+            motion,
+            grow: [stray[0] + slack, stray[1] + slack],
+            t0: span[0],
+            per_time: if span[1] > span[0] { 1.0 / (span[1] - span[0]) } else { 0.0 },
+            lens_mid,
+            lens_half,
+        };
+        let finite = [lo, hi, motion, sweep.grow, lens_mid, lens_half].iter().flatten().all(|v| v.is_finite());
+        (finite && sweep.per_time.is_finite()).then_some(sweep)
     }
-    at[0] < x0 - SLACK || at[0] > x1 + SLACK || at[1] < y0 - SLACK || at[1] > y1 + SLACK
+
+    /// Of the `LANES` samples of `lanes` from `start`, the bits of those in
+    /// `live` the micropolygon may cover.
+    #[inline]
+    fn may_cover(&self, lanes: &SampleLanes, start: usize, live: u32) -> u32 {
+        if live == 0 {
+            return 0;
+        }
+        match (lanes.t.is_empty() || self.per_time == 0.0, lanes.lens_x.is_empty()) {
+            (false, false) => self.may_cover_lanes::<true, true>(lanes, start, live),
+            (false, true) => self.may_cover_lanes::<true, false>(lanes, start, live),
+            (true, false) => self.may_cover_lanes::<false, true>(lanes, start, live),
+            (true, true) => self.may_cover_lanes::<false, false>(lanes, start, live),
+        }
+    }
+
+    #[inline]
+    fn may_cover_lanes<const MOVING: bool, const LENS: bool>(
+        &self,
+        lanes: &SampleLanes,
+        start: usize,
+        live: u32,
+    ) -> u32 {
+        let lane = |v: &[f32]| -> [f32; LANES] { v[start..start + LANES].try_into().unwrap() };
+        let (x, y) = (lane(&lanes.x), lane(&lanes.y));
+        let t = if MOVING { lane(&lanes.t) } else { [0.0; LANES] };
+        let (lx, ly) = if LENS { (lane(&lanes.lens_x), lane(&lanes.lens_y)) } else { ([0.0; LANES], [0.0; LANES]) };
+        let mut bits = 0;
+        for k in 0..LANES {
+            let f = if MOVING { ((t[k] - self.t0) * self.per_time).clamp(0.0, 1.0) } else { 0.0 };
+            let (mut ux, mut uy) = (x[k] - self.motion[0] * f, y[k] - self.motion[1] * f);
+            let (mut gx, mut gy) = (self.grow[0], self.grow[1]);
+            if LENS {
+                ux -= lx[k] * self.lens_mid[0];
+                uy -= ly[k] * self.lens_mid[1];
+                gx += lx[k].abs() * self.lens_half[0];
+                gy += ly[k].abs() * self.lens_half[1];
+            }
+            let inside = (ux >= self.lo[0] - gx) & (ux <= self.hi[0] + gx) & (uy >= self.lo[1] - gy) & (uy <= self.hi[1] + gy);
+            bits |= (inside as u32) << k;
+        }
+        bits & live
+    }
+}
+
+/// The bits of lanes `start..start + LANES` before `end`.
+#[inline]
+fn lanes_before(start: usize, end: usize) -> u32 {
+    let n = (end - start).min(LANES);
+    ((1u64 << n) - 1) as u32
+}
+
+/// Of the `LANES` samples from `start` (those before `end`), the bits of
+/// those inside the raster box `bounds` (with the slack of the one-sample
+/// test).
+#[inline]
+fn in_box(lanes: &SampleLanes, start: usize, end: usize, bounds: [[f32; 2]; 2]) -> u32 {
+    const SLACK: f32 = 1e-3;
+    let [lo, hi] = bounds;
+    let mut bits = 0;
+    for k in 0..LANES {
+        let (x, y) = (lanes.x[start + k], lanes.y[start + k]);
+        let inside = (start + k < end)
+            & (x >= lo[0] - SLACK)
+            & (x <= hi[0] + SLACK)
+            & (y >= lo[1] - SLACK)
+            & (y <= hi[1] + SLACK);
+        bits |= (inside as u32) << k;
+    }
+    bits
+}
+
+/// The kernel of [`Motion::covering`] for the samples `live` whose times
+/// fall between two keys (`MOVING`: corners `quads[0]` at time `span[0]`,
+/// `quads[1]` at `span[1]`; a span of zeros holds them at the first) or
+/// that do not move, shifted by the lens when `LENS`.
+#[inline]
+fn covering<const MOVING: bool, const LENS: bool>(
+    lanes: &SampleLanes,
+    start: usize,
+    live: u32,
+    quads: [&[[f32; 3]; 4]; 2],
+    span: [f32; 2],
+    lens: &Lens,
+) -> u32 {
+    type Lanes = [f32; LANES];
+    let lane = |v: &[f32]| -> Lanes { v[start..start + LANES].try_into().unwrap() };
+    let (x, y) = (lane(&lanes.x), lane(&lanes.y));
+    // bracket's fraction, then lerp3 and Lens::shift, corner by corner
+    // over all lanes (structure of arrays, for the vector units).
+    let mut f: Lanes = [0.0; LANES];
+    if MOVING && span != [0.0; 2] {
+        let t = lane(&lanes.t);
+        let d = span[1] - span[0];
+        for k in 0..LANES {
+            f[k] = (t[k] - span[0]) / d;
+        }
+    }
+    let (lx, ly) = if LENS { (lane(&lanes.lens_x), lane(&lanes.lens_y)) } else { ([0.0; LANES], [0.0; LANES]) };
+    let mut px = [[0.0f32; LANES]; 4];
+    let mut py = [[0.0f32; LANES]; 4];
+    for c in 0..4 {
+        let (a, b) = (quads[0][c], quads[1][c]);
+        for k in 0..LANES {
+            let q = if MOVING { lerp3(a, b, f[k]) } else { a };
+            if LENS {
+                let g = lens.factor(q[2]);
+                px[c][k] = q[0] + lx[k] * lens.scale[0] * g;
+                py[c][k] = q[1] + ly[k] * lens.scale[1] * g;
+            } else {
+                px[c][k] = q[0];
+                py[c][k] = q[1];
+            }
+        }
+    }
+    let mut bits = 0;
+    let mut inside = [false; LANES];
+    for k in 0..LANES {
+        let corner = |c: usize| [px[c][k], py[c][k]];
+        inside[k] = triangle_covers(corner(0), corner(1), corner(2), x[k], y[k])
+            | triangle_covers(corner(0), corner(2), corner(3), x[k], y[k]);
+    }
+    for (k, &on) in inside.iter().enumerate() {
+        bits |= (on as u32) << k;
+    }
+    bits & live
+}
+
+/// [`Triangle::new`] then [`Triangle::inside`], branch-free.
+#[inline(always)]
+fn triangle_covers(a: [f32; 2], b: [f32; 2], c: [f32; 2], x: f32, y: f32) -> bool {
+    let (b2, c2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+    let area2 = b2[0] * c2[1] - b2[1] * c2[0];
+    let valid = (area2 != 0.0) & area2.is_finite();
+    let sign = if area2 > 0.0 { 1.0 } else { -1.0 };
+    let edge = |p: [f32; 2], q: [f32; 2]| -> bool {
+        // Edge::new and Edge::inside.
+        let first = (p[1] < q[1]) | ((p[1] == q[1]) & (p[0] < q[0]));
+        let (s, e, sign) = if first { (p, q, sign) } else { (q, p, -sign) };
+        let (dx, dy) = ((e[0] - s[0]) * sign, (e[1] - s[1]) * sign);
+        let inclusive = (dy < 0.0) | ((dy == 0.0) & (dx > 0.0));
+        let v = dx * (y - s[1]) - dy * (x - s[0]);
+        (v > 0.0) | ((v == 0.0) & inclusive)
+    };
+    valid & edge(a, b) & edge(b, c) & edge(c, a)
 }
 
 #[inline]

@@ -37,10 +37,9 @@ pub(crate) struct SampleRegion {
     /// The pixels whose samples these are.
     rect: PixelRect,
     pub(super) positions: Vec<[f32; 2]>,
-    /// The positions' x and y apart, followed by `SAMPLE_PAD` NaNs (which
-    /// no edge test passes), for tests of several samples at once.
-    pub(super) sample_x: Vec<f32>,
-    pub(super) sample_y: Vec<f32>,
+    /// In the cells' order, each sample's x, y (and time and lens point,
+    /// when the frame has them), for tests of several samples at once.
+    pub(super) in_cells: SampleLanes,
     /// The raster box of the region's pixels, grown by a pixel: a box
     /// outside it meets no sample.
     reach: [f32; 4],
@@ -56,22 +55,46 @@ pub(crate) struct SampleRegion {
     /// by stratum, pixels row by row.
     shutter: Option<(f32, f32)>,
     by_time: Vec<u32>,
-    /// In `by_time`'s order, each sample's x, y, time and lens point,
-    /// followed by `SAMPLE_PAD` NaNs: a time stratum's samples along a row
-    /// of pixels lie side by side, to be tested several at once.
-    pub(super) in_stratum: StratumSamples,
+    /// The same in `by_time`'s order: a time stratum's samples along a row
+    /// of pixels lie side by side.
+    pub(super) in_stratum: SampleLanes,
 }
 
-/// The samples of the region in time-stratum order (see
-/// [`SampleRegion::stratum_offset`]), component by component.
+/// Samples component by component, each array followed by `SAMPLE_PAD`
+/// values past the last sample (NaN positions, which no test passes), to
+/// be read several samples at a time.
 #[derive(Default)]
-pub(crate) struct StratumSamples {
+pub(crate) struct SampleLanes {
     pub x: Vec<f32>,
     pub y: Vec<f32>,
+    /// Empty without motion blur.
     pub t: Vec<f32>,
     /// Empty without depth of field.
     pub lens_x: Vec<f32>,
     pub lens_y: Vec<f32>,
+}
+
+impl SampleLanes {
+    /// Fills the lanes from the samples `order` picks.
+    fn fill(&mut self, order: impl Iterator<Item = usize> + Clone, region: &SampleRegion, time: bool, lens: bool) {
+        let pad = |v: &mut Vec<f32>, value: f32, values: &mut dyn Iterator<Item = f32>| {
+            v.clear();
+            v.extend(values);
+            v.extend(std::iter::repeat_n(value, SAMPLE_PAD));
+        };
+        pad(&mut self.x, f32::NAN, &mut order.clone().map(|i| region.positions[i][0]));
+        pad(&mut self.y, f32::NAN, &mut order.clone().map(|i| region.positions[i][1]));
+        self.t.clear();
+        self.lens_x.clear();
+        self.lens_y.clear();
+        if time {
+            pad(&mut self.t, f32::NAN, &mut order.clone().map(|i| region.times[i]));
+        }
+        if lens {
+            pad(&mut self.lens_x, 0.0, &mut order.clone().map(|i| region.lens[i][0]));
+            pad(&mut self.lens_y, 0.0, &mut order.map(|i| region.lens[i][1]));
+        }
+    }
 }
 
 impl SampleRegion {
@@ -94,8 +117,7 @@ impl SampleRegion {
             gh: pixels.height() as i32 * ys,
             rect: pixels,
             positions: std::mem::take(&mut self.positions),
-            sample_x: std::mem::take(&mut self.sample_x),
-            sample_y: std::mem::take(&mut self.sample_y),
+            in_cells: std::mem::take(&mut self.in_cells),
             reach: [
                 pixels.x0 as f32 - 1.0,
                 pixels.y0 as f32 - 1.0,
@@ -143,12 +165,9 @@ impl SampleRegion {
                 }
             }
         }
-        self.sample_x.clear();
-        self.sample_y.clear();
-        self.sample_x.extend(self.positions.iter().map(|p| p[0]));
-        self.sample_y.extend(self.positions.iter().map(|p| p[1]));
-        self.sample_x.resize(n + SAMPLE_PAD, f32::NAN);
-        self.sample_y.resize(n + SAMPLE_PAD, f32::NAN);
+        let mut cells = std::mem::take(&mut self.in_cells);
+        cells.fill(0..n, self, false, false);
+        self.in_cells = cells;
     }
 
     /// Gives every sample of the region a time in `shutter` (when it
@@ -199,29 +218,13 @@ impl SampleRegion {
                 }
             }
         }
-        let t = &mut self.in_stratum;
-        for v in [&mut t.x, &mut t.y, &mut t.t, &mut t.lens_x, &mut t.lens_y] {
-            v.clear();
-        }
-        if shutter.is_some() {
-            for &i in &self.by_time {
-                let i = i as usize;
-                t.x.push(self.positions[i][0]);
-                t.y.push(self.positions[i][1]);
-                t.t.push(self.times[i]);
-                if lens {
-                    t.lens_x.push(self.lens[i][0]);
-                    t.lens_y.push(self.lens[i][1]);
-                }
-            }
-            for v in [&mut t.x, &mut t.y, &mut t.t] {
-                v.resize(n + SAMPLE_PAD, f32::NAN);
-            }
-            if lens {
-                t.lens_x.resize(n + SAMPLE_PAD, 0.0);
-                t.lens_y.resize(n + SAMPLE_PAD, 0.0);
-            }
-        }
+        let time = shutter.is_some();
+        let mut lanes = std::mem::take(&mut self.in_cells);
+        lanes.fill(0..n, self, time, lens);
+        self.in_cells = lanes;
+        let mut lanes = std::mem::take(&mut self.in_stratum);
+        lanes.fill(self.by_time.iter().map(|&i| i as usize), self, time, lens);
+        self.in_stratum = lanes;
     }
 
     pub(crate) fn len(&self) -> usize {
