@@ -12,8 +12,13 @@
 # are printed after the table.
 #
 #   scripts/bench.sh [RUNS]        (SHEEN=path/to/sheen to time another build)
+#   scripts/bench.sh --scaling [RUNS]   the scaling benchmark, scripts/scaling.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "${1:-}" = --scaling ]; then
+    shift
+    exec scripts/scaling.sh "$@"
+fi
 runs=${1:-3}
 bench=${BENCH_DIR:-../shared/bench}
 [ -d "$bench" ] || bench=/work/shared/bench

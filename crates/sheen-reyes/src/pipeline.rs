@@ -482,7 +482,10 @@ impl Layout {
 struct Stream {
     /// Per row: the jobs first needed there (number, job), in job order.
     waiting: Vec<Vec<(u32, DiceJob)>>,
-    grids: Vec<Option<ShadedGrid>>,
+    /// Per job, its grid while live: boxed, so that the slots of the
+    /// frame's every job (tens of thousands at high resolutions) cost a
+    /// pointer each, not a whole grid header.
+    grids: Vec<Option<Box<ShadedGrid>>>,
     /// Per bucket (row by row): the grids reaching it.
     lists: Vec<Vec<u32>>,
     /// Per row: the grids whose last row it is.
@@ -552,7 +555,7 @@ impl Stream {
             stats.grids += 1;
             stats.micropolygons += grid.micropolygons();
             self.expiring[r1 as usize].push(id);
-            self.grids[id as usize] = Some(grid);
+            self.grids[id as usize] = Some(Box::new(grid));
             self.live += 1;
             self.peak = self.peak.max(self.live);
         }

@@ -107,10 +107,10 @@ impl Mesh {
             faces: vec![],
         };
         let npoints = mesh.points.len();
-        // Quads for lattices: (face, first corner).
-        let mut quads: Vec<(u32, u32)> = vec![];
-        let (mut first_loop, mut first_corner) = (0usize, 0usize);
         let nfaces = faces.loops_per_face.map_or(faces.loop_sizes.len(), |l| l.len());
+        // Quads for lattices: (face, first corner).
+        let mut quads: Vec<(u32, u32)> = Vec::with_capacity(nfaces);
+        let (mut first_loop, mut first_corner) = (0usize, 0usize);
         for f in 0..nfaces {
             let nloops = faces.loops_per_face.map_or(1, |l| l[f] as usize);
             let sizes = faces.loop_sizes.get(first_loop..first_loop + nloops).unwrap_or(&[]);
@@ -225,28 +225,10 @@ impl Mesh {
     fn add_lattices(&mut self, quads: &[(u32, u32)], verts: &[u32]) {
         const NONE: u32 = u32::MAX;
         let corner = |q: usize, k: usize| verts[quads[q].1 as usize + k % 4];
-        // Every quad edge, keyed by its vertex pair; edge k runs from
-        // corner k to corner k + 1.
-        let mut keyed: Vec<(u64, u32)> = Vec::with_capacity(quads.len() * 4);
-        for q in 0..quads.len() {
-            for k in 0..4 {
-                let (a, b) = (corner(q, k) as u64, corner(q, k + 1) as u64);
-                keyed.push((a.min(b) << 32 | a.max(b), (q * 4 + k) as u32));
-            }
-        }
-        keyed.sort_unstable();
-        // The quad edge across each quad edge, when exactly two quads share
-        // it and run along it in opposite directions.
-        let mut across = vec![NONE; quads.len() * 4];
-        for pair in keyed.chunk_by(|x, y| x.0 == y.0) {
-            if let [(_, e), (_, f)] = *pair {
-                let (qe, ke, qf, kf) = (e as usize / 4, e as usize % 4, f as usize / 4, f as usize % 4);
-                if corner(qe, ke) == corner(qf, kf + 1) && qe != qf {
-                    across[e as usize] = f;
-                    across[f as usize] = e;
-                }
-            }
-        }
+        let across = edges_across(quads, verts, self.points.len());
+        // Every quad joins exactly one lattice.
+        self.corners.reserve(quads.len());
+        self.faces.reserve(quads.len());
         let mut taken = vec![false; quads.len()];
         // A quad of a lattice: its number and which of its corners is the
         // lattice's (0,0) corner for it.
@@ -318,6 +300,56 @@ impl Mesh {
     fn len(&self) -> usize {
         self.lattices.len()
     }
+}
+
+/// For each quad edge e (edge e % 4 of quad e / 4, running from its
+/// corner e % 4 to the next; a quad is (face, first corner in `verts`)),
+/// the quad edge across it when exactly two quad edges join the same two
+/// of the `npoints` vertices, in opposite directions, in two quads;
+/// `u32::MAX` otherwise. The edges are filed under their smaller vertex
+/// by a counting sort (4 bytes an edge and a vertex; sorting the edges by
+/// their vertex pairs took 16 bytes an edge, a quarter of a gigabyte for
+/// a mesh of 3.2 million quads).
+fn edges_across(quads: &[(u32, u32)], verts: &[u32], npoints: usize) -> Vec<u32> {
+    const NONE: u32 = u32::MAX;
+    let corner = |q: usize, k: usize| verts[quads[q].1 as usize + k % 4];
+    // An edge's ends, the smaller vertex first.
+    let ends = |e: u32| {
+        let (q, k) = (e as usize / 4, e as usize % 4);
+        let (a, b) = (corner(q, k), corner(q, k + 1));
+        (a.min(b), a.max(b))
+    };
+    let edges = quads.len() as u32 * 4;
+    // The edges of vertex v are `filed[start[v]..start[v + 1]]`, in edge
+    // order.
+    let mut start = vec![0u32; npoints + 2];
+    for e in 0..edges {
+        start[ends(e).0 as usize + 2] += 1;
+    }
+    for v in 2..start.len() {
+        start[v] += start[v - 1];
+    }
+    let mut filed = vec![0u32; edges as usize];
+    for e in 0..edges {
+        let slot = &mut start[ends(e).0 as usize + 1];
+        filed[*slot as usize] = e;
+        *slot += 1;
+    }
+    let mut across = vec![NONE; edges as usize];
+    for v in 0..npoints {
+        let shared = &mut filed[start[v] as usize..start[v + 1] as usize];
+        shared.sort_unstable_by_key(|&e| (ends(e).1, e));
+        for pair in shared.chunk_by(|&x, &y| ends(x).1 == ends(y).1) {
+            if let [e, f] = *pair {
+                let (qe, ke, qf, kf) = (e as usize / 4, e as usize % 4, f as usize / 4, f as usize % 4);
+                if corner(qe, ke) == corner(qf, kf + 1) && qe != qf {
+                    across[e as usize] = f;
+                    across[f as usize] = e;
+                }
+            }
+        }
+    }
+    across
 }
 
 /// Whether the polygon through `points` (in order around it) encloses no
@@ -585,6 +617,58 @@ mod tests {
         let mut bad = FaceProblems::default();
         let faces = Faces { loops_per_face: None, loop_sizes: sizes, verts };
         (Mesh::build(points, Vars::default(), &faces, &mut bad).unwrap(), bad)
+    }
+
+    /// The pairing `edges_across` replaced: every edge keyed by its vertex
+    /// pair, sorted, and the keys held by exactly two edges paired.
+    fn across_by_sorting(quads: &[(u32, u32)], verts: &[u32]) -> Vec<u32> {
+        let corner = |q: usize, k: usize| verts[quads[q].1 as usize + k % 4];
+        let mut keyed: Vec<(u64, u32)> = vec![];
+        for q in 0..quads.len() {
+            for k in 0..4 {
+                let (a, b) = (corner(q, k) as u64, corner(q, k + 1) as u64);
+                keyed.push((a.min(b) << 32 | a.max(b), (q * 4 + k) as u32));
+            }
+        }
+        keyed.sort_unstable();
+        let mut across = vec![u32::MAX; quads.len() * 4];
+        for pair in keyed.chunk_by(|x, y| x.0 == y.0) {
+            if let [(_, e), (_, f)] = *pair {
+                let (qe, ke, qf, kf) = (e as usize / 4, e as usize % 4, f as usize / 4, f as usize % 4);
+                if corner(qe, ke) == corner(qf, kf + 1) && qe != qf {
+                    across[e as usize] = f;
+                    across[f as usize] = e;
+                }
+            }
+        }
+        across
+    }
+
+    #[test]
+    fn edges_pair_as_sorting_them_did() {
+        // A sheet with some quads rotated, some wound the other way, an
+        // edge shared by three quads, a quad with a repeated vertex and a
+        // quad listed twice.
+        let (_, _, mut verts) = sheet(7, 5);
+        let mut quads: Vec<(u32, u32)> = (0..35).map(|q| (q, q * 4)).collect();
+        for q in [3usize, 10, 11, 20] {
+            verts[q * 4..q * 4 + 4].rotate_left(q % 3 + 1);
+        }
+        for q in [5usize, 17] {
+            verts[q * 4..q * 4 + 4].reverse();
+        }
+        let at = |i: u32, j: u32| j * 8 + i;
+        let extra = [[at(2, 2), at(3, 2), 100, 101], [at(4, 4), at(4, 4), at(5, 5), at(4, 5)]];
+        for (n, quad) in extra.iter().enumerate() {
+            quads.push((35 + n as u32, verts.len() as u32));
+            verts.extend(quad);
+        }
+        quads.push((37, 12 * 4));
+        let across = edges_across(&quads, &verts, 102);
+        assert_eq!(across, across_by_sorting(&quads, &verts));
+        // Inner edges of unchanged neighbours are paired.
+        assert_eq!(across[1], 4 + 3);
+        assert!(across.iter().filter(|&&e| e != u32::MAX).count() > 80);
     }
 
     #[test]

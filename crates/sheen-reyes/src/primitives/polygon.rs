@@ -157,6 +157,8 @@ fn build(
             vars.push(Target::Global(g), 1, Class::Vertex, object.iter().map(|q| q[pick]).collect());
         }
     }
+    // Object space is done with: not held while the mesh is built.
+    drop(object);
     let mut bad = FaceProblems::default();
     let mesh = Mesh::build(camera, vars, faces, &mut bad);
     bad.report(problems);
