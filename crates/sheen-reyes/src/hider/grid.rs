@@ -20,6 +20,8 @@ pub(crate) struct ShadedGrid {
     /// Raster x, y and camera z per vertex (at the first motion key).
     pub pos: Vec<[f32; 3]>,
     pub ci: Vec<[f32; 3]>,
+    /// Per vertex, Oi; empty when every vertex is opaque (Oi exactly 1),
+    /// as most grids are: `oi_at` reads it either way.
     pub oi: Vec<[f32; 3]>,
     /// Per vertex, every output variable's floats (`aov_floats` of them).
     pub aov: Vec<f32>,
@@ -137,7 +139,10 @@ impl ShadedGrid {
             let (pa, pc) = (&b.motion[a].1, &b.motion[c].1);
             positions(&|k| pa[k] + (pc[k] - pa[k]) * f, &mut valid)
         };
-        let (ci, oi) = (triples(grid.plane(Global::Ci)), triples(grid.plane(Global::Oi)));
+        let ci = triples(grid.plane(Global::Ci));
+        let oi_plane = grid.plane(Global::Oi);
+        let oi = if oi_plane.iter().all(|&o| o == 1.0) { vec![] } else { triples(oi_plane) };
+        let opaque = oi.is_empty();
         let smooth = attributes.shading_interpolation == ShadingInterpolation::Smooth;
         let (near, far) = (camera.near, camera.far);
         let mut skip = Vec::with_capacity(nu * nv);
@@ -157,7 +162,7 @@ impl ShadedGrid {
             for i in 0..nu {
                 let v00 = j * (nu + 1) + i;
                 let corners = [v00, v00 + 1, v00 + nu + 1, v00 + nu + 2];
-                let transparent = |k: usize| oi[k] == [0.0; 3] && !b.keep_transparent;
+                let transparent = |k: usize| !opaque && oi[k] == [0.0; 3] && !b.keep_transparent;
                 let dead = !corners.iter().all(|&k| valid[k])
                     || corners.iter().all(|&k| pos[k][2] < near)
                     || corners.iter().all(|&k| pos[k][2] > far)
@@ -238,6 +243,16 @@ impl ShadedGrid {
                 partial,
             }),
         })
+    }
+
+    /// Oi at vertex `k`.
+    #[inline]
+    pub(crate) fn oi_at(&self, k: usize) -> [f32; 3] {
+        if self.oi.is_empty() {
+            [1.0; 3]
+        } else {
+            self.oi[k]
+        }
     }
 
     pub(crate) fn micropolygons(&self) -> usize {

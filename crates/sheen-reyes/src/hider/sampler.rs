@@ -259,7 +259,7 @@ impl Shading {
         flat: usize,
         key: u64,
     ) -> Shading {
-        let value = |k: usize, ch: usize| if ch < 3 { grid.ci[k][ch] } else { grid.oi[k][ch - 3] };
+        let value = |k: usize, ch: usize| if ch < 3 { grid.ci[k][ch] } else { grid.oi_at(k)[ch - 3] };
         let z = v.map(|k| grid.pos[k][2]);
         let mut sh = Shading {
             origin: t.origin,
@@ -604,12 +604,12 @@ impl BucketSampler {
                 return;
             }
             let (ci, oi) = if grid.smooth {
-                let blend = |c: &[[f32; 3]]| -> [f32; 3] {
-                    std::array::from_fn(|ch| w[0] * c[v[0]][ch] + w[1] * c[v[1]][ch] + w[2] * c[v[2]][ch])
+                let blend = |c: [[f32; 3]; 3]| -> [f32; 3] {
+                    std::array::from_fn(|ch| w[0] * c[0][ch] + w[1] * c[1][ch] + w[2] * c[2][ch])
                 };
-                (blend(&grid.ci), blend(&grid.oi))
+                (blend(v.map(|k| grid.ci[k])), blend(v.map(|k| grid.oi_at(k))))
             } else {
-                (grid.ci[verts[0]], grid.oi[verts[0]])
+                (grid.ci[verts[0]], grid.oi_at(verts[0]))
             };
             if self.all_depths {
                 self.track_depth(idx, z, oi);
