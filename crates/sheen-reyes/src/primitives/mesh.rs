@@ -45,9 +45,17 @@ pub(crate) struct Mesh {
     /// Every lattice's vertex indices, row by row.
     verts: Vec<u32>,
     /// Per lattice face (row by row): its corners' facevarying indices in
-    /// the order (0,0), (1,0), (0,1), (1,1), and its face number.
+    /// the order (0,0), (1,0), (0,1), (1,1), and its face number. Each is
+    /// kept only when a variable needs it (facevarying ones the corners,
+    /// uniform ones the face numbers): empty otherwise, as they are for
+    /// most meshes, which then hold 20 bytes a face less.
     corners: Vec<[u32; 4]>,
     faces: Vec<u32>,
+    /// Whether `corners` and `faces` are kept.
+    keep_corners: bool,
+    keep_faces: bool,
+    /// The lattice faces so far.
+    face_count: u32,
 }
 
 /// `a × b` faces whose (a+1)(b+1) vertices start at `verts` and whose
@@ -97,6 +105,8 @@ impl Mesh {
         faces: &Faces,
         bad: &mut FaceProblems,
     ) -> Option<Mesh> {
+        let needs = |class: Class| vars.list.iter().any(|v| v.class == class);
+        let (keep_corners, keep_faces) = (needs(Class::FaceVarying), needs(Class::Uniform));
         let mut mesh = Mesh {
             points,
             vars,
@@ -105,6 +115,9 @@ impl Mesh {
             verts: vec![],
             corners: vec![],
             faces: vec![],
+            keep_corners,
+            keep_faces,
+            face_count: 0,
         };
         let npoints = mesh.points.len();
         let nfaces = faces.loops_per_face.map_or(faces.loop_sizes.len(), |l| l.len());
@@ -166,11 +179,16 @@ impl Mesh {
     }
 
     fn push_lattice(&mut self, a: u32, b: u32, verts: &[u32], corners: &[[u32; 4]], faces: &[u32]) {
-        self.lattices.push(Lattice { a, b, verts: self.verts.len() as u32, faces: self.faces.len() as u32 });
+        self.lattices.push(Lattice { a, b, verts: self.verts.len() as u32, faces: self.face_count });
         self.bounds.push(Bound3::from_points(verts.iter().map(|&v| self.points[v as usize])));
         self.verts.extend_from_slice(verts);
-        self.corners.extend_from_slice(corners);
-        self.faces.extend_from_slice(faces);
+        self.face_count += faces.len() as u32;
+        if self.keep_corners {
+            self.corners.extend_from_slice(corners);
+        }
+        if self.keep_faces {
+            self.faces.extend_from_slice(faces);
+        }
     }
 
     /// A convex polygon as quads (0, k, k+1, k+2) fanned from its first
@@ -227,8 +245,12 @@ impl Mesh {
         let corner = |q: usize, k: usize| verts[quads[q].1 as usize + k % 4];
         let across = edges_across(quads, verts, self.points.len());
         // Every quad joins exactly one lattice.
-        self.corners.reserve(quads.len());
-        self.faces.reserve(quads.len());
+        if self.keep_corners {
+            self.corners.reserve(quads.len());
+        }
+        if self.keep_faces {
+            self.faces.reserve(quads.len());
+        }
         let mut taken = vec![false; quads.len()];
         // A quad of a lattice: its number and which of its corners is the
         // lattice's (0,0) corner for it.
@@ -286,12 +308,15 @@ impl Mesh {
                     lattice_verts.push(vertex(face, k));
                 }
             }
-            let corners: Vec<[u32; 4]> = rows
-                .iter()
-                .flatten()
-                .map(|&(q, r)| [0, 1, 3, 2].map(|k| quads[q].1 + ((k + r) % 4) as u32))
-                .collect();
-            let faces: Vec<u32> = rows.iter().flatten().map(|&(q, _)| quads[q].0).collect();
+            let placed = rows.iter().flatten();
+            let corners: Vec<[u32; 4]> = match self.keep_corners {
+                true => placed
+                    .clone()
+                    .map(|&(q, r)| [0, 1, 3, 2].map(|k| quads[q].1 + ((k + r) % 4) as u32))
+                    .collect(),
+                false => vec![],
+            };
+            let faces: Vec<u32> = placed.map(|&(q, _)| quads[q].0).collect();
             self.push_lattice(a as u32, b as u32, &lattice_verts, &corners, &faces);
         }
     }
@@ -306,46 +331,75 @@ impl Mesh {
 /// corner e % 4 to the next; a quad is (face, first corner in `verts`)),
 /// the quad edge across it when exactly two quad edges join the same two
 /// of the `npoints` vertices, in opposite directions, in two quads;
-/// `u32::MAX` otherwise. The edges are filed under their smaller vertex
-/// by a counting sort (4 bytes an edge and a vertex; sorting the edges by
-/// their vertex pairs took 16 bytes an edge, a quarter of a gigabyte for
-/// a mesh of 3.2 million quads).
+/// `u32::MAX` otherwise. An edge shared that way runs forward (to a vertex
+/// not below the one it leaves) in one quad and backward in the other, so
+/// only the forward edges are filed, under the vertex they leave, by a
+/// counting sort; each backward edge looks up the forward ones it
+/// reverses. That takes 4 bytes a vertex and 8 a quad beside the answer's
+/// 16 (sorting every edge by its vertex pair took 32 bytes a quad, a
+/// tenth of a gigabyte for a mesh of 3.2 million quads).
 fn edges_across(quads: &[(u32, u32)], verts: &[u32], npoints: usize) -> Vec<u32> {
     const NONE: u32 = u32::MAX;
+    // Across a forward edge: more than one backward edge.
+    const MANY: u32 = u32::MAX - 1;
     let corner = |q: usize, k: usize| verts[quads[q].1 as usize + k % 4];
-    // An edge's ends, the smaller vertex first.
+    // Where an edge runs from and to.
     let ends = |e: u32| {
         let (q, k) = (e as usize / 4, e as usize % 4);
-        let (a, b) = (corner(q, k), corner(q, k + 1));
-        (a.min(b), a.max(b))
+        (corner(q, k), corner(q, k + 1))
+    };
+    let forward = |e: u32| {
+        let (a, b) = ends(e);
+        a <= b
     };
     let edges = quads.len() as u32 * 4;
-    // The edges of vertex v are `filed[start[v]..start[v + 1]]`, in edge
-    // order.
+    // The forward edges leaving vertex v are `filed[start[v]..start[v + 1]]`,
+    // in the order of the vertex they reach, then in edge order.
     let mut start = vec![0u32; npoints + 2];
-    for e in 0..edges {
+    for e in (0..edges).filter(|&e| forward(e)) {
         start[ends(e).0 as usize + 2] += 1;
     }
     for v in 2..start.len() {
         start[v] += start[v - 1];
     }
-    let mut filed = vec![0u32; edges as usize];
-    for e in 0..edges {
+    let mut filed = vec![0u32; start[npoints + 1] as usize];
+    for e in (0..edges).filter(|&e| forward(e)) {
         let slot = &mut start[ends(e).0 as usize + 1];
         filed[*slot as usize] = e;
         *slot += 1;
     }
+    let bucket = |v: u32| start[v as usize] as usize..start[v as usize + 1] as usize;
+    for v in 0..npoints as u32 {
+        filed[bucket(v)].sort_unstable_by_key(|&e| (ends(e).1, e));
+    }
     let mut across = vec![NONE; edges as usize];
-    for v in 0..npoints {
-        let shared = &mut filed[start[v] as usize..start[v + 1] as usize];
-        shared.sort_unstable_by_key(|&e| (ends(e).1, e));
-        for pair in shared.chunk_by(|&x, &y| ends(x).1 == ends(y).1) {
-            if let [e, f] = *pair {
-                let (qe, ke, qf, kf) = (e as usize / 4, e as usize % 4, f as usize / 4, f as usize % 4);
-                if corner(qe, ke) == corner(qf, kf + 1) && qe != qf {
+    // Each backward edge from a to b marks the forward edge from b to a,
+    // when it is the only one.
+    for e in (0..edges).filter(|&e| !forward(e)) {
+        let (a, b) = ends(e);
+        let leaving = &filed[bucket(b)];
+        let lo = leaving.partition_point(|&f| ends(f).1 < a);
+        let reaching = leaving[lo..].iter().take(2).filter(|&&f| ends(f).1 == a).count();
+        if reaching == 1 {
+            let f = leaving[lo] as usize;
+            across[f] = if across[f] == NONE { e } else { MANY };
+        }
+    }
+    let quad = |e: u32| e / 4;
+    for v in 0..npoints as u32 {
+        for group in filed[bucket(v)].chunk_by(|&x, &y| ends(x).1 == ends(y).1) {
+            match *group {
+                // Two edges that do not move are opposite ways of each other.
+                [e, f] if ends(e).1 == v && quad(e) != quad(f) => {
                     across[e as usize] = f;
                     across[f as usize] = e;
                 }
+                [f] => match across[f as usize] {
+                    NONE => {}
+                    e if e != MANY && quad(e) != quad(f) => across[e as usize] = f,
+                    _ => across[f as usize] = NONE,
+                },
+                _ => {}
             }
         }
     }
@@ -599,6 +653,7 @@ impl Surface for MeshPiece {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dice::vars::Target;
 
     /// A grid of `w × h` unit quads in the plane z = 5, as PointsPolygons.
     fn sheet(w: u32, h: u32) -> (Vec<Vec3>, Vec<u32>, Vec<u32>) {
@@ -614,9 +669,29 @@ mod tests {
     }
 
     fn mesh(points: Vec<Vec3>, sizes: &[u32], verts: &[u32]) -> (Mesh, FaceProblems) {
+        mesh_with(points, sizes, verts, Vars::default())
+    }
+
+    fn mesh_with(points: Vec<Vec3>, sizes: &[u32], verts: &[u32], vars: Vars) -> (Mesh, FaceProblems) {
         let mut bad = FaceProblems::default();
         let faces = Faces { loops_per_face: None, loop_sizes: sizes, verts };
-        (Mesh::build(points, Vars::default(), &faces, &mut bad).unwrap(), bad)
+        (Mesh::build(points, vars, &faces, &mut bad).unwrap(), bad)
+    }
+
+    #[test]
+    fn face_numbers_and_corners_kept_only_for_variables_that_need_them() {
+        let (p, n, v) = sheet(4, 2);
+        let (m, _) = mesh(p.clone(), &n, &v);
+        assert_eq!((m.faces.len(), m.corners.len()), (0, 0));
+        let mut vars = Vars::default();
+        vars.push(Target::User("id".into()), 1, Class::Uniform, (0..8).map(|f| f as f32).collect());
+        let (m, _) = mesh_with(p.clone(), &n, &v, vars);
+        assert_eq!((m.faces.len(), m.corners.len()), (8, 0));
+        let mut vars = Vars::default();
+        vars.push(Target::User("uv".into()), 1, Class::FaceVarying, vec![0.0; 32]);
+        let (m, _) = mesh_with(p, &n, &v, vars);
+        assert_eq!((m.faces.len(), m.corners.len()), (0, 8));
+        assert_eq!(m.corners[5], [20, 21, 23, 22]);
     }
 
     /// The pairing `edges_across` replaced: every edge keyed by its vertex
@@ -672,9 +747,33 @@ mod tests {
     }
 
     #[test]
+    fn edges_pair_as_sorting_them_did_on_random_quads() {
+        // Few vertices, so that edges are shared by one, two, three or more
+        // quads, either way round, and some corners repeat.
+        let mut seed = 12345u64;
+        let mut next = |n: u32| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) % n as u64) as u32
+        };
+        let mut paired = 0;
+        for _ in 0..200 {
+            let npoints = 3 + next(10);
+            let nquads = 1 + next(40);
+            let verts: Vec<u32> = (0..nquads * 4).map(|_| next(npoints)).collect();
+            let quads: Vec<(u32, u32)> = (0..nquads).map(|q| (q, q * 4)).collect();
+            let across = edges_across(&quads, &verts, npoints as usize);
+            assert_eq!(across, across_by_sorting(&quads, &verts));
+            paired += across.iter().filter(|&&e| e != u32::MAX).count();
+        }
+        assert!(paired > 500, "{paired}");
+    }
+
+    #[test]
     fn quads_meeting_edge_to_edge_form_lattices() {
         let (p, n, v) = sheet(40, 3);
-        let (m, bad) = mesh(p, &n, &v);
+        let mut face_numbers = Vars::default();
+        face_numbers.push(Target::User("id".into()), 1, Class::Uniform, (0..120).map(|f| f as f32).collect());
+        let (m, bad) = mesh_with(p, &n, &v, face_numbers);
         assert_eq!(bad, FaceProblems::default());
         // Rows of at most 32 quads, three rows high.
         let sides: Vec<(u32, u32)> = m.lattices.iter().map(|l| (l.a, l.b)).collect();
