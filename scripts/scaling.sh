@@ -13,11 +13,15 @@
 # Each step renders RUNS times (3 by default), shaders compiled from source.
 # Printed per step: the work and its ratio to the first step, the median
 # wall-clock and CPU (user + system) times and their ratios to the first
-# step, the time ratio over the work ratio (the target: at most 1.3), and
+# step, the CPU time ratio over the work ratio (the target: at most 1.3;
+# steps whose CPU or wall time grew more than 1.3× the work are marked, and
+# on a shared machine a wall-time mark with a good CPU ratio means the
+# render waited for the cores, not that it did more work), and
 # the largest peak resident memory with what it grew by over the first
 # step, beside what the step itself adds: the output image (8-bit RGBA,
-# 4 bytes a pixel) for spheres, the mesh as held (i32 counts and indices,
-# f32 points: 32 bytes a quad) for mesh.
+# 4 bytes a pixel) for spheres, the mesh as the scene holds it (u32 counts
+# and indices, f32 points: 32 bytes a quad) for mesh; and the RIB file's
+# size, since its text is held for messages while the frame renders.
 #
 #   scripts/scaling.sh [RUNS]      (SHEEN=path/to/sheen to time another build)
 set -euo pipefail
@@ -76,7 +80,7 @@ measure() {
     mp=$(awk '$1 == "micropolygons" {print $2}' "$scenes/stats")
 }
 
-printf '%-13s %12s %6s %8s %8s %6s %6s %8s %8s %8s %8s\n' step work "work×" "wall s" "cpu s" "wall×" "cpu×" "cpu×/w×" "peak MB" "grew MB" "adds MB"
+printf '%-17s %10s %6s %7s %7s %6s %6s %8s %8s %8s %8s %7s\n' step work "work×" "wall s" "cpu s" "wall×" "cpu×" "cpu×/w×" "peak MB" "grew MB" "adds MB" "rib MB"
 for scene in spheres mesh; do
     for k in 1 2 4; do
         measure "$scene-$((k * k))x.rib"
@@ -89,14 +93,17 @@ for scene in spheres mesh; do
             adds=$((200000 * k * k * 32))
             what="$((200 * k * k))K quads"
         fi
+        rib=$(stat -c %s "$scenes/$scene-$((k * k))x.rib")
         if [ "$k" = 1 ]; then
             work1=$work wall1=$wall cpu1=$cpu kb1=$kb adds1=$adds
         fi
         awk -v s="$scene $what" -v w="$work" -v w1="$work1" -v t="$wall" -v t1="$wall1" -v c="$cpu" -v c1="$cpu1" \
-            -v kb="$kb" -v kb1="$kb1" -v a="$adds" -v a1="$adds1" 'BEGIN {
+            -v kb="$kb" -v kb1="$kb1" -v a="$adds" -v a1="$adds1" -v rib="$rib" 'BEGIN {
             wr = w / w1; tr = t / t1; cr = c / c1
-            printf "%-13s %12d %6.2f %8.2f %8.2f %6.2f %6.2f %8.2f %8.0f %8.0f %8.0f%s\n", s, w, wr, t, c, tr, cr, cr / wr,
-                kb / 1024, (kb - kb1) / 1024, (a - a1) / 1048576, (cr / wr > 1.3 || tr / wr > 1.3) ? "  slower than the work" : ""
+            printf "%-17s %10d %6.2f %7.2f %7.2f %6.2f %6.2f %8.2f %8.0f %8.0f %8.0f %7.0f%s\n", s, w, wr, t, c, tr, cr, cr / wr,
+                kb / 1024, (kb - kb1) / 1024, (a - a1) / 1048576, rib / 1048576,
+                (cr / wr > 1.3 ? "  CPU time grew faster than the work" : "") \
+                (tr / wr > 1.3 ? "  wall time grew faster than the work" : "")
         }'
     done
 done
