@@ -24,9 +24,21 @@ fn mix(mut h: u32) -> u32 {
 /// A well-mixed 32-bit hash of (x, y, k) under `seed`.
 #[inline]
 pub(crate) fn hash(x: i32, y: i32, k: u32, seed: u32) -> u32 {
+    hash_last(hash_first(x, y, seed), k)
+}
+
+/// [`hash`] in two steps, for many values of k at the same (x, y): the
+/// part that depends on (x, y) and the seed only...
+#[inline]
+pub(crate) fn hash_first(x: i32, y: i32, seed: u32) -> u32 {
     let h = mix(seed ^ (x as u32).wrapping_mul(0x9e37_79b1));
-    let h = mix(h ^ (y as u32).wrapping_mul(0x7feb_352d));
-    mix(h ^ k.wrapping_mul(0x846c_a68b))
+    mix(h ^ (y as u32).wrapping_mul(0x7feb_352d))
+}
+
+/// ...and the rest: `hash(x, y, k, seed) == hash_last(hash_first(x, y, seed), k)`.
+#[inline]
+pub(crate) fn hash_last(first: u32, k: u32) -> u32 {
+    mix(first ^ k.wrapping_mul(0x846c_a68b))
 }
 
 /// Two values spread over [0, 1) (16 bits each) for item `k` of the thing

@@ -23,7 +23,13 @@ impl Lens {
     /// The raster radii (x, y) of the largest circle of confusion over
     /// depths [z0, z1], z0 > 0.
     pub(crate) fn coc_range(&self, z0: f32, z1: f32) -> [f32; 2] {
-        let f = self.factor(z0).abs().max(self.factor(z1).abs());
+        self.coc_of([self.factor(z0), self.factor(z1)])
+    }
+
+    /// [`Lens::coc_range`] given the factors at the two depths.
+    #[inline]
+    pub(crate) fn coc_of(&self, factors: [f32; 2]) -> [f32; 2] {
+        let f = factors[0].abs().max(factors[1].abs());
         [f * self.scale[0].abs(), f * self.scale[1].abs()]
     }
 

@@ -136,7 +136,10 @@ pub(crate) struct BucketSampler {
     far: f32,
     /// Scratch: a moving micropolygon's corners at the ends of the time
     /// strata, and at its motion keys.
-    stratum_ends: Vec<[[f32; 3]; 4]>,
+    stratum_ends: Vec<StratumEnd>,
+    end_keys: Vec<(usize, usize, f32)>,
+    /// The region's samples have their times and lens points.
+    blur_ready: bool,
     key_corners: Vec<[[f32; 3]; 4]>,
 }
 
@@ -312,7 +315,9 @@ impl BucketSampler {
     /// Starts a bucket whose samples cover `pixels`.
     pub(crate) fn begin(&mut self, pixels: PixelRect, settings: &SampleSettings, outputs: &SampleOutputs) {
         self.region.reset(pixels, settings.xs, settings.ys, settings.jitter);
-        self.region.set_times_and_lens(outputs.shutter, settings.lens.is_some());
+        // Times and lens points wait for the first grid that needs them:
+        // most buckets of a frame see none.
+        self.blur_ready = false;
         self.settings = Some(*settings);
         self.outputs = *outputs;
         self.all_depths = outputs.depth && settings.depth_filter != DepthFilter::Min;
@@ -352,6 +357,10 @@ impl BucketSampler {
         }
         let lens = self.settings.and_then(|s| s.lens);
         if grid.motion.is_some() || lens.is_some() {
+            if !self.blur_ready {
+                self.region.set_times_and_lens(self.outputs.shutter, lens.is_some());
+                self.blur_ready = true;
+            }
             self.add_blurred_micropolygons(grid, lens);
         } else if grid.smooth {
             self.add_micropolygons::<true>(grid);
@@ -434,6 +443,14 @@ impl BucketSampler {
         let times: &[f32] = grid.motion.as_ref().map_or(&[], |m| &m.times);
         let near = self.near;
         let mut key_corners = std::mem::take(&mut self.key_corners);
+        // The keys around each time-stratum end, the same for every
+        // micropolygon of the grid.
+        let mut end_keys = std::mem::take(&mut self.end_keys);
+        end_keys.clear();
+        if let (false, Some((open, close))) = (times.is_empty(), self.region.shutter()) {
+            let count = self.region.strata();
+            end_keys.extend((0..=count).map(|s| bracket(times, stratum_time(open, close, s, count))));
+        }
         for j in 0..nv {
             for i in 0..nu {
                 let m = j * nu + i;
@@ -453,14 +470,22 @@ impl BucketSampler {
                         }
                     }
                 }
-                let [rx, ry] = lens.map_or([0.0; 2], |l| l.coc_range(lo[2].max(near), hi[2]));
+                let lens_factors = lens.map_or([0.0; 2], |l| [l.factor(lo[2].max(near)), l.factor(hi[2])]);
+                let [rx, ry] = lens.map_or([0.0; 2], |l| l.coc_of(lens_factors));
                 let bound = [[lo[0] - rx, lo[1] - ry, 0.0], [hi[0] + rx, hi[1] + ry, 0.0]];
                 let Some(cells) = self.region.cells_of(&bound) else { continue };
                 if self.occluded(cells, lo[2]) {
                     continue;
                 }
                 let key = key_base | (m as u64) << 1;
-                let motion = Motion { corners: &key_corners, times, lens };
+                let motion = Motion {
+                    corners: &key_corners,
+                    times,
+                    end_keys: &end_keys,
+                    lens,
+                    lens_factors,
+                    nearest: lo[2],
+                };
                 // Moving far: each time stratum meets only where the
                 // micropolygon is during it.
                 if !times.is_empty() && (hi[0] - lo[0]) + (hi[1] - lo[1]) > STRATIFY_BEYOND {
@@ -468,8 +493,8 @@ impl BucketSampler {
                     continue;
                 }
                 let sweep = match key_corners.as_slice() {
-                    [still] => Sweep::new(still, still, [0.0; 2], lens, near),
-                    [from, to] => Sweep::new(from, to, [times[0], times[1]], lens, near),
+                    [still] => Sweep::new(still, still, [0.0; 2], &motion, near),
+                    [from, to] => Sweep::new(from, to, [times[0], times[1]], &motion, near),
                     _ => None,
                 };
                 for gy in cells.y0..=cells.y1 {
@@ -488,6 +513,7 @@ impl BucketSampler {
             }
         }
         self.key_corners = key_corners;
+        self.end_keys = end_keys;
     }
 
     /// Tests exactly, one by one, the samples `start + k` (k the bits of
@@ -536,41 +562,42 @@ impl BucketSampler {
         let Some((open, close)) = self.region.shutter() else { return };
         let (times, lens) = (motion.times, motion.lens);
         let count = self.region.strata();
-        let at_time = |t: f32| -> [[f32; 3]; 4] {
-            let (a, b, f) = bracket(times, t);
-            std::array::from_fn(|c| lerp3(motion.corners[a][c], motion.corners[b][c], f))
-        };
-        // The corners at the strata's ends, each end shared by two strata.
-        let time_of = |s: usize| open + (close - open) * (s as f32 / count as f32);
+        // The corners at the strata's ends, each end shared by two strata,
+        // with their box.
+        let time_of = |s: usize| stratum_time(open, close, s, count);
+        let near = self.near;
         let mut ends = std::mem::take(&mut self.stratum_ends);
         ends.clear();
-        ends.extend((0..=count).map(|s| at_time(time_of(s))));
+        ends.extend(motion.end_keys.iter().map(|&(a, b, f)| {
+            StratumEnd::new(std::array::from_fn(|c| lerp3(motion.corners[a][c], motion.corners[b][c], f)))
+        }));
+        // The lens factor over the micropolygon's depths in the whole
+        // shutter bounds it in every stratum.
+        let [rx, ry] = lens.map_or([0.0; 2], |l| l.coc_of(motion.lens_factors));
         for s in 0..count {
             let (t0, t1) = (time_of(s), time_of(s + 1));
-            let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-            let mut grow = |p: &[[f32; 3]; 4]| {
-                for q in p {
-                    for c in 0..3 {
-                        lo[c] = lo[c].min(q[c]);
-                        hi[c] = hi[c].max(q[c]);
+            let (e0, e1) = (&ends[s], &ends[s + 1]);
+            let mut lo: [f32; 2] = std::array::from_fn(|c| e0.lo[c].min(e1.lo[c]));
+            let mut hi: [f32; 2] = std::array::from_fn(|c| e0.hi[c].max(e1.hi[c]));
+            let linear = !times.iter().any(|&kt| kt > t0 && kt < t1);
+            if !linear {
+                for (&kt, quad) in times.iter().zip(motion.corners) {
+                    if kt > t0 && kt < t1 {
+                        for q in quad {
+                            for c in 0..2 {
+                                lo[c] = lo[c].min(q[c]);
+                                hi[c] = hi[c].max(q[c]);
+                            }
+                        }
                     }
                 }
-            };
-            grow(&ends[s]);
-            grow(&ends[s + 1]);
-            for (&kt, quad) in times.iter().zip(motion.corners) {
-                if kt > t0 && kt < t1 {
-                    grow(quad);
-                }
             }
-            let [rx, ry] = lens.map_or([0.0; 2], |l| l.coc_range(lo[2].max(self.near), hi[2]));
             let (blo, bhi) = ([lo[0] - rx, lo[1] - ry], [hi[0] + rx, hi[1] + ry]);
             let Some((px0, py0, px1, py1)) = self.region.pixels_under(blo, bhi) else { continue };
             // With no key inside the stratum the corners move linearly
             // from its start to its end: a cheap stand-in weeds out the
             // samples it cannot cover before the exact test.
-            let linear = !times.iter().any(|&kt| kt > t0 && kt < t1);
-            let sweep = if linear { Sweep::new(&ends[s], &ends[s + 1], [t0, t1], lens, self.near) } else { None };
+            let sweep = if linear { Sweep::between(e0, e1, [t0, t1], motion, near) } else { None };
             for py in py0..=py1 {
                 let first = self.region.stratum_offset(s, px0, py);
                 let end = first + (px1 - px0) as usize + 1;
@@ -997,7 +1024,13 @@ impl BucketSampler {
 struct Motion<'a> {
     corners: &'a [[[f32; 3]; 4]],
     times: &'a [f32],
+    /// `bracket` at each time-stratum end.
+    end_keys: &'a [(usize, usize, f32)],
     lens: Option<Lens>,
+    /// The lens factors at its nearest depth (not before the near plane)
+    /// and its farthest, over the whole shutter, and that nearest depth.
+    lens_factors: [f32; 2],
+    nearest: f32,
 }
 
 /// A lens that shifts nothing, for the kernel's lens-free instances.
@@ -1056,6 +1089,31 @@ impl Motion<'_> {
     }
 }
 
+/// A moving micropolygon's corners at the start or end of a time stratum,
+/// their raster box and largest magnitude.
+struct StratumEnd {
+    quad: [[f32; 3]; 4],
+    lo: [f32; 2],
+    hi: [f32; 2],
+    size: f32,
+}
+
+impl StratumEnd {
+    #[inline]
+    fn new(quad: [[f32; 3]; 4]) -> StratumEnd {
+        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+        let mut size = 0.0f32;
+        for q in &quad {
+            for c in 0..2 {
+                lo[c] = lo[c].min(q[c]);
+                hi[c] = hi[c].max(q[c]);
+            }
+            size = size.max(q[0].abs()).max(q[1].abs());
+        }
+        StratumEnd { quad, lo, hi, size }
+    }
+}
+
 /// A stand-in for a micropolygon whose corners move linearly from `from`
 /// (at time t0) to `to` (at t1), for weeding out samples cheaply: the box
 /// of its corners at t0 carried along by its first corner's motion, grown
@@ -1083,28 +1141,39 @@ impl Sweep {
         from: &[[f32; 3]; 4],
         to: &[[f32; 3]; 4],
         span: [f32; 2],
-        lens: Option<Lens>,
+        motion: &Motion,
         near: f32,
     ) -> Option<Sweep> {
-        let motion = [to[0][0] - from[0][0], to[0][1] - from[0][1]];
-        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
-        let (mut z0, mut z1) = (f32::INFINITY, f32::NEG_INFINITY);
-        let (mut stray, mut size) = ([0.0f32; 2], 0.0f32);
-        for (a, b) in from.iter().zip(to) {
-            for c in 0..2 {
-                lo[c] = lo[c].min(a[c]);
-                hi[c] = hi[c].max(a[c]);
-                stray[c] = stray[c].max(((b[c] - a[c]) - motion[c]).abs());
-                size = size.max(a[c].abs()).max(b[c].abs());
+        Sweep::between(&StratumEnd::new(*from), &StratumEnd::new(*to), span, motion, near)
+    }
+
+    /// [`Sweep::new`] from the corners and boxes at the two times.
+    #[inline]
+    fn between(
+        from: &StratumEnd,
+        to: &StratumEnd,
+        span: [f32; 2],
+        motion_of: &Motion,
+        near: f32,
+    ) -> Option<Sweep> {
+        let (a, b) = (&from.quad, &to.quad);
+        let motion = [b[0][0] - a[0][0], b[0][1] - a[0][1]];
+        let mut stray = [0.0f32; 2];
+        for c in 0..4 {
+            for x in 0..2 {
+                stray[x] = stray[x].max(((b[c][x] - a[c][x]) - motion[x]).abs());
             }
-            (z0, z1) = (z0.min(a[2]).min(b[2]), z1.max(a[2]).max(b[2]));
         }
+        let mut size = from.size.max(to.size);
         let (mut lens_mid, mut lens_half) = ([0.0; 2], [0.0; 2]);
-        if let Some(lens) = lens {
-            if !(z0 >= near && z0 > 0.0) {
+        if let Some(lens) = motion_of.lens {
+            // The lens factors at the micropolygon's nearest and farthest
+            // depths, which bound it over the stretch (it is monotonic in
+            // depth).
+            if !(motion_of.nearest >= near && motion_of.nearest > 0.0) {
                 return None;
             }
-            let (g0, g1) = (lens.factor(z0), lens.factor(z1));
+            let [g0, g1] = motion_of.lens_factors;
             let (mid, half) = (0.5 * (g0 + g1), 0.5 * (g1 - g0).abs());
             lens_mid = [lens.scale[0] * mid, lens.scale[1] * mid];
             lens_half = [lens.scale[0].abs() * half, lens.scale[1].abs() * half];
@@ -1114,8 +1183,8 @@ impl Sweep {
         // this size.
         let slack = 1e-2 + 1e-5 * size;
         let sweep = Sweep {
-            lo,
-            hi,
+            lo: [from.lo[0], from.lo[1]],
+            hi: [from.hi[0], from.hi[1]],
             motion,
             grow: [stray[0] + slack, stray[1] + slack],
             t0: span[0],
@@ -1123,8 +1192,8 @@ impl Sweep {
             lens_mid,
             lens_half,
         };
-        let finite = [lo, hi, motion, sweep.grow, lens_mid, lens_half].iter().flatten().all(|v| v.is_finite());
-        (finite && sweep.per_time.is_finite()).then_some(sweep)
+        let values = [sweep.lo, sweep.hi, motion, sweep.grow, lens_mid, lens_half];
+        (values.iter().flatten().all(|v| v.is_finite()) && sweep.per_time.is_finite()).then_some(sweep)
     }
 
     /// Of the `LANES` samples of `lanes` from `start`, the bits of those in
@@ -1152,7 +1221,8 @@ impl Sweep {
         let lane = |v: &[f32]| -> [f32; LANES] { v[start..start + LANES].try_into().unwrap() };
         let (x, y) = (lane(&lanes.x), lane(&lanes.y));
         let t = if MOVING { lane(&lanes.t) } else { [0.0; LANES] };
-        let (lx, ly) = if LENS { (lane(&lanes.lens_x), lane(&lanes.lens_y)) } else { ([0.0; LANES], [0.0; LANES]) };
+        let (lx, ly) =
+            if LENS { (lane(&lanes.lens_x), lane(&lanes.lens_y)) } else { ([0.0; LANES], [0.0; LANES]) };
         let mut bits = 0;
         for k in 0..LANES {
             let f = if MOVING { ((t[k] - self.t0) * self.per_time).clamp(0.0, 1.0) } else { 0.0 };
@@ -1164,7 +1234,10 @@ impl Sweep {
                 gx += lx[k].abs() * self.lens_half[0];
                 gy += ly[k].abs() * self.lens_half[1];
             }
-            let inside = (ux >= self.lo[0] - gx) & (ux <= self.hi[0] + gx) & (uy >= self.lo[1] - gy) & (uy <= self.hi[1] + gy);
+            let inside = (ux >= self.lo[0] - gx)
+                & (ux <= self.hi[0] + gx)
+                & (uy >= self.lo[1] - gy)
+                & (uy <= self.hi[1] + gy);
             bits |= (inside as u32) << k;
         }
         bits & live
@@ -1185,9 +1258,10 @@ fn lanes_before(start: usize, end: usize) -> u32 {
 fn in_box(lanes: &SampleLanes, start: usize, end: usize, bounds: [[f32; 2]; 2]) -> u32 {
     const SLACK: f32 = 1e-3;
     let [lo, hi] = bounds;
+    let (xs, ys) = (&lanes.x[start..start + LANES], &lanes.y[start..start + LANES]);
     let mut bits = 0;
     for k in 0..LANES {
-        let (x, y) = (lanes.x[start + k], lanes.y[start + k]);
+        let (x, y) = (xs[k], ys[k]);
         let inside = (start + k < end)
             & (x >= lo[0] - SLACK)
             & (x <= hi[0] + SLACK)
@@ -1224,7 +1298,8 @@ fn covering<const MOVING: bool, const LENS: bool>(
             f[k] = (t[k] - span[0]) / d;
         }
     }
-    let (lx, ly) = if LENS { (lane(&lanes.lens_x), lane(&lanes.lens_y)) } else { ([0.0; LANES], [0.0; LANES]) };
+    let (lx, ly) =
+        if LENS { (lane(&lanes.lens_x), lane(&lanes.lens_y)) } else { ([0.0; LANES], [0.0; LANES]) };
     let mut px = [[0.0f32; LANES]; 4];
     let mut py = [[0.0f32; LANES]; 4];
     for c in 0..4 {
@@ -1271,6 +1346,13 @@ fn triangle_covers(a: [f32; 2], b: [f32; 2], c: [f32; 2], x: f32, y: f32) -> boo
         (v > 0.0) | ((v == 0.0) & inclusive)
     };
     valid & edge(a, b) & edge(b, c) & edge(c, a)
+}
+
+/// The start of time stratum `s` of `count` in the shutter (its end for
+/// s = count).
+#[inline]
+fn stratum_time(open: f32, close: f32, s: usize, count: usize) -> f32 {
+    open + (close - open) * (s as f32 / count as f32)
 }
 
 #[inline]

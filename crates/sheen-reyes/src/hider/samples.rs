@@ -76,7 +76,13 @@ pub(crate) struct SampleLanes {
 
 impl SampleLanes {
     /// Fills the lanes from the samples `order` picks.
-    fn fill(&mut self, order: impl Iterator<Item = usize> + Clone, region: &SampleRegion, time: bool, lens: bool) {
+    fn fill(
+        &mut self,
+        order: impl Iterator<Item = usize> + Clone,
+        region: &SampleRegion,
+        time: bool,
+        lens: bool,
+    ) {
         let pad = |v: &mut Vec<f32>, value: f32, values: &mut dyn Iterator<Item = f32>| {
             v.clear();
             v.extend(values);
@@ -188,12 +194,13 @@ impl SampleRegion {
             self.lens.resize(n, [0.0; 2]);
         }
         let mut perm = vec![0u32; count];
+        let firsts = permutation_firsts(count);
         let (px0, py0) = (self.gx0.div_euclid(xs), self.gy0.div_euclid(ys));
         for py in py0..py0 + self.gh / ys {
             for px in px0..px0 + self.gw / xs {
                 let cells = |k: usize| ((px * xs + (k as i32 % xs)), (py * ys + (k as i32 / xs)));
                 if let Some((open, close)) = shutter {
-                    permutation(&mut perm, rng::hash(px, py, 1, rng::TIME_SEED));
+                    permutation(&mut perm, rng::hash(px, py, 1, rng::TIME_SEED), &firsts);
                     let h = rng::hash(px, py, 2, rng::TIME_SEED);
                     for (k, &stratum) in perm.iter().enumerate() {
                         let (jitter, _) = rng::pair(h, k as u32);
@@ -206,7 +213,7 @@ impl SampleRegion {
                     }
                 }
                 if lens {
-                    permutation(&mut perm, rng::hash(px, py, 1, rng::LENS_SEED));
+                    permutation(&mut perm, rng::hash(px, py, 1, rng::LENS_SEED), &firsts);
                     let h = rng::hash(px, py, 2, rng::LENS_SEED);
                     for (k, &stratum) in perm.iter().enumerate() {
                         let (jx, jy) = rng::pair(h, k as u32);
@@ -370,14 +377,21 @@ pub(super) struct Cells {
 }
 
 /// A permutation of 0..n drawn from `seed` (Fisher–Yates).
-fn permutation(out: &mut [u32], seed: u32) {
+fn permutation(out: &mut [u32], seed: u32, firsts: &[u32]) {
     for (i, v) in out.iter_mut().enumerate() {
         *v = i as u32;
     }
     for i in (1..out.len()).rev() {
-        let j = (rng::unit(rng::hash(i as i32, 0, seed, rng::TIME_SEED)) * (i + 1) as f32) as usize;
+        // rng::hash(i, 0, seed, rng::TIME_SEED), its first half shared by
+        // every pixel.
+        let j = (rng::unit(rng::hash_last(firsts[i], seed)) * (i + 1) as f32) as usize;
         out.swap(i, j.min(i));
     }
+}
+
+/// The first half of the hashes [`permutation`] draws, for `count` items.
+fn permutation_firsts(count: usize) -> Vec<u32> {
+    (0..count).map(|i| rng::hash_first(i as i32, 0, rng::TIME_SEED)).collect()
 }
 
 /// The unit square mapped onto the unit disc keeping strata compact
