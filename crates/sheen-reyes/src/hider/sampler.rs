@@ -349,6 +349,25 @@ impl BucketSampler {
 
     /// Samples every live micropolygon of `grid` that meets the region.
     pub(crate) fn add_grid(&mut self, grid: &ShadedGrid) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: this processor has AVX2.
+            return unsafe { self.add_grid_avx2(grid) };
+        }
+        self.add_grid_here(grid)
+    }
+
+    /// [`BucketSampler::add_grid`] compiled for AVX2, whose eight-lane
+    /// vectors fit the kernels' `LANES`. The same operations in the same
+    /// order (no fused multiply-adds), so the same bits as without it.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn add_grid_avx2(&mut self, grid: &ShadedGrid) {
+        self.add_grid_here(grid)
+    }
+
+    #[inline(always)]
+    fn add_grid_here(&mut self, grid: &ShadedGrid) {
         let [x0, y0, x1, y1] = grid.bound;
         let corners = [[x0, y0, 0.0], [x1, y1, 0.0]];
         match self.region.cells_of(&corners) {
@@ -381,6 +400,7 @@ impl BucketSampler {
             })
     }
 
+    #[inline(always)]
     fn add_micropolygons<const SMOOTH: bool>(&mut self, grid: &ShadedGrid) {
         let (nu, nv) = (grid.nu, grid.nv);
         let key_base = (grid.key as u64) << 32;
@@ -433,6 +453,7 @@ impl BucketSampler {
     /// Samples every live micropolygon of a grid that moves in the shutter
     /// or is seen through a lens: each sample in a micropolygon's box over
     /// the shutter and the lens tests it where it is for that sample.
+    #[inline(always)]
     fn add_blurred_micropolygons(&mut self, grid: &ShadedGrid, lens: Option<Lens>) {
         let (nu, nv) = (grid.nu, grid.nv);
         let key_base = (grid.key as u64) << 32;
@@ -519,7 +540,7 @@ impl BucketSampler {
     /// Tests exactly, one by one, the samples `start + k` (k the bits of
     /// `covered`, `index` mapping them to sample indices) against the
     /// micropolygon where it is for each, and records the hits.
-    #[inline]
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn sample_covered(
         &mut self,
@@ -558,6 +579,7 @@ impl BucketSampler {
     /// between), grown by the lens. The samples that can see it are the
     /// ones the whole box would test, so the picture is the same; the cost
     /// follows the area swept.
+    #[inline(always)]
     fn sample_by_time(&mut self, motion: &Motion, corners: [usize; 4], key: u64, grid: &ShadedGrid) {
         let Some((open, close)) = self.region.shutter() else { return };
         let (times, lens) = (motion.times, motion.lens);
@@ -694,7 +716,7 @@ impl BucketSampler {
     /// vectorizes the lane loop); only the samples that pass go on, one by
     /// one, to [`BucketSampler::sample_at_depth`]. Not for `all_depths`,
     /// where hidden surfaces count too.
-    #[inline]
+    #[inline(always)]
     fn sample_quad_lanes<const SMOOTH: bool>(
         &mut self,
         quad: &[[f32; 3]; 4],
@@ -1043,7 +1065,7 @@ impl Motion<'_> {
     /// as [`BucketSampler::sample_moved`] and what feeds it (the key
     /// bracket, the linear motion, the lens shift, the triangles' edge
     /// functions), so the same bits, eight samples at once.
-    #[inline]
+    #[inline(always)]
     fn covering(&self, lanes: &SampleLanes, start: usize, live: u32) -> u32 {
         if live == 0 {
             return 0;
@@ -1198,7 +1220,7 @@ impl Sweep {
 
     /// Of the `LANES` samples of `lanes` from `start`, the bits of those in
     /// `live` the micropolygon may cover.
-    #[inline]
+    #[inline(always)]
     fn may_cover(&self, lanes: &SampleLanes, start: usize, live: u32) -> u32 {
         if live == 0 {
             return 0;
@@ -1211,7 +1233,7 @@ impl Sweep {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn may_cover_lanes<const MOVING: bool, const LENS: bool>(
         &self,
         lanes: &SampleLanes,
@@ -1254,7 +1276,7 @@ fn lanes_before(start: usize, end: usize) -> u32 {
 /// Of the `LANES` samples from `start` (those before `end`), the bits of
 /// those inside the raster box `bounds` (with the slack of the one-sample
 /// test).
-#[inline]
+#[inline(always)]
 fn in_box(lanes: &SampleLanes, start: usize, end: usize, bounds: [[f32; 2]; 2]) -> u32 {
     const SLACK: f32 = 1e-3;
     let [lo, hi] = bounds;
@@ -1276,7 +1298,7 @@ fn in_box(lanes: &SampleLanes, start: usize, end: usize, bounds: [[f32; 2]; 2]) 
 /// fall between two keys (`MOVING`: corners `quads[0]` at time `span[0]`,
 /// `quads[1]` at `span[1]`; a span of zeros holds them at the first) or
 /// that do not move, shifted by the lens when `LENS`.
-#[inline]
+#[inline(always)]
 fn covering<const MOVING: bool, const LENS: bool>(
     lanes: &SampleLanes,
     start: usize,
