@@ -595,16 +595,13 @@ fn illuminance_next(code: &Code, rf: &mut RegFile, ex: &mut Exec, illum: &mut [I
             _ => None,
         };
         let lv = &c.l;
-        ex.masks.push_and(|i| {
-            if !c.lit[i] {
-                return false;
-            }
-            let Some((axis, angle)) = &cone else {
-                return true;
-            };
-            let to_light = -Vec3::new(lv[i], lv[n + i], lv[2 * n + i]);
-            in_cone(to_light, axis.at(i), angle.at(i))
-        });
+        match &cone {
+            Some((axis, angle)) => ex.masks.push_and(|i| {
+                let to_light = -Vec3::new(lv[i], lv[n + i], lv[2 * n + i]);
+                c.lit[i] && in_cone(to_light, axis.at(i), angle.at(i))
+            }),
+            None => ex.masks.push_and_all(&c.lit),
+        }
         if !ex.masks.any() {
             ex.masks.pop();
             continue;
@@ -680,12 +677,12 @@ fn illuminate_begin(
         (Some(_), Some(ax), Some(an)) => Some((rf.triple(ax), rf.float(an))),
         _ => None,
     };
-    {
-        let lview = crate::regs::T::new(&lv, lanes);
-        ex.masks.push_and(|i| match &cone {
-            Some((axis, angle)) => in_cone(lview.at(i), axis.at(i), angle.at(i)),
-            None => true,
-        });
+    match &cone {
+        Some((axis, angle)) => {
+            let lview = crate::regs::T::new(&lv, lanes);
+            ex.masks.push_and(|i| in_cone(lview.at(i), axis.at(i), angle.at(i)));
+        }
+        None => ex.masks.push_copy(),
     }
     rf.put(l, lv);
 }
@@ -1039,7 +1036,20 @@ fn divides_by_zero(rf: &RegFile, ex: &Exec, b: Reg, comps: usize) -> bool {
         return (0..lanes).any(|i| active(i) && m.at(i).inverse().is_none());
     }
     let v = &rf.f[b as usize];
-    (0..comps).any(|c| v[c * lanes..(c + 1) * lanes].iter().enumerate().any(|(i, &x)| x == 0.0 && active(i)))
+    if lanes == 1 || !ex.masks.all() {
+        return (0..comps)
+            .any(|c| v[c * lanes..(c + 1) * lanes].iter().enumerate().any(|(i, &x)| x == 0.0 && active(i)));
+    }
+    any_zero(&v[..comps * lanes])
+}
+
+/// Some value is 0, tested in chunks without a branch per value, so that
+/// it vectorises (every division of a varying value asks).
+fn any_zero(values: &[f32]) -> bool {
+    const LANES: usize = 32;
+    let mut chunks = values.chunks_exact(LANES);
+    let found = (&mut chunks).any(|c| c.iter().fold(false, |zero, &x| zero | (x == 0.0)));
+    found || chunks.remainder().contains(&0.0)
 }
 
 #[cfg(test)]

@@ -46,7 +46,7 @@ fn message(shader: &str, points: u64) -> Diagnostic {
 /// without one), returning how many points (of `points`, the values
 /// planar with `values.len() / points` components) had any.
 pub(crate) fn repair(values: &mut [f32], points: usize, fallback: Option<&[f32]>) -> u64 {
-    if points == 0 || values.iter().all(|v| v.is_finite()) {
+    if points == 0 || all_finite(values) {
         return 0;
     }
     let components = values.len() / points;
@@ -63,6 +63,15 @@ pub(crate) fn repair(values: &mut [f32], points: usize, fallback: Option<&[f32]>
         bad += any as u64;
     }
     bad
+}
+
+/// Every value is a finite number: a test of chunks without a branch per
+/// value, so that it vectorises (every grid's colours pass through it).
+fn all_finite(values: &[f32]) -> bool {
+    const LANES: usize = 32;
+    let mut chunks = values.chunks_exact(LANES);
+    let whole = (&mut chunks).all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite()));
+    whole && chunks.remainder().iter().all(|v| v.is_finite())
 }
 
 /// Counts `points` repaired results of `shader`: in the render's tally, or

@@ -459,7 +459,11 @@ impl ShadingContext {
         if self.steps.is_empty() {
             self.steps.push((0.0, 0.0));
         }
-        self.degenerate.find(grid);
+        if library::differentiates(code) {
+            self.degenerate.find(grid);
+        } else {
+            self.degenerate.clear();
+        }
         let rf = &mut self.regs;
         rf.prepare(code, n);
         for (r, c) in &code.consts {

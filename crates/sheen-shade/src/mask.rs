@@ -11,8 +11,9 @@ pub(crate) struct Mask {
 
 impl Mask {
     fn recount(&mut self) {
-        // A sum rather than a filtered count, so that it vectorises.
-        self.count = self.on.iter().map(|&b| b as usize).sum();
+        // Sums of bytes in chunks small enough not to overflow, rather
+        // than a filtered count, so that it vectorises.
+        self.count = self.on.chunks(255).map(|c| c.iter().fold(0u8, |sum, &b| sum + b as u8) as usize).sum();
     }
 }
 
@@ -84,6 +85,14 @@ impl MaskStack {
         let (top, new) = self.grow();
         new.on.clear();
         new.on.extend(top.on.iter().enumerate().map(|(i, &b)| b && f(i)));
+        new.recount();
+    }
+
+    /// Pushes `top ∧ on` (the points an `illuminance` light reaches).
+    pub fn push_and_all(&mut self, on: &[bool]) {
+        let (top, new) = self.grow();
+        new.on.clear();
+        new.on.extend(top.on.iter().zip(on).map(|(&a, &b)| a & b));
         new.recount();
     }
 

@@ -89,8 +89,7 @@ impl Degenerate {
             return;
         }
         let at = |k: usize| Vec3::new(p[k], p[n + k], p[2 * n + k]);
-        let extent = (0..n).fold(0.0f32, |e, k| e.max(at(k).x.abs()).max(at(k).y.abs()).max(at(k).z.abs()));
-        let tiny = (extent * 1e-6).max(f32::MIN_POSITIVE);
+        let tiny = (largest_magnitude(&p[..3 * n]) * 1e-6).max(f32::MIN_POSITIVE);
         // A line is collapsed when all its `count` points, the k-th at
         // index `index(k)`, lie within `tiny` of the first.
         let collapsed = |count: usize, index: &dyn Fn(usize) -> usize| {
@@ -102,6 +101,14 @@ impl Degenerate {
         // A grid collapsed everywhere has no proper line to borrow from.
         self.any = (self.rows.contains(&true) && self.rows.contains(&false))
             || (self.columns.contains(&true) && self.columns.contains(&false));
+    }
+
+    /// Forgets the lines found: for a shader that takes no derivatives,
+    /// which need not pay for finding them.
+    pub(crate) fn clear(&mut self) {
+        self.any = false;
+        self.rows.clear();
+        self.columns.clear();
     }
 
     /// The nearest line (row along `Dir::U`, column along `Dir::V`) to
@@ -188,6 +195,22 @@ impl Degenerate {
             }
         }
     }
+}
+
+/// The largest |v| of `values` (0 for none), in independent lanes so that
+/// it vectorises; the maximum of the same numbers in any order, NaNs
+/// ignored as `f32::max` ignores them.
+fn largest_magnitude(values: &[f32]) -> f32 {
+    const LANES: usize = 16;
+    let mut lanes = [0.0f32; LANES];
+    let mut chunks = values.chunks_exact(LANES);
+    for chunk in &mut chunks {
+        for (m, v) in lanes.iter_mut().zip(chunk) {
+            *m = m.max(v.abs());
+        }
+    }
+    let rest = chunks.remainder().iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    lanes.iter().fold(rest, |m, &v| m.max(v))
 }
 
 /// The derivative along u or v of one plane of a grid's values, block by

@@ -70,6 +70,20 @@ pub fn needs_derivatives(program: &sheen_rsl::ShaderProgram) -> bool {
     })
 }
 
+/// Whether `code` calls a built-in that differences values over the grid
+/// and so reads its collapsed lines ([`Degenerate`]).
+pub(crate) fn differentiates(code: &sheen_rsl::ir::Code) -> bool {
+    const DIFFERENCING: &[&str] =
+        &["Du", "Dv", "Deriv", "calculatenormal", "area", "filterstep", "filterstep_range"];
+    static BY_BUILTIN: OnceLock<Vec<bool>> = OnceLock::new();
+    let table = BY_BUILTIN
+        .get_or_init(|| sheen_rsl::builtins::table().iter().map(|b| DIFFERENCING.contains(&b.imp)).collect());
+    code.insts.iter().any(|inst| match inst {
+        sheen_rsl::ir::Inst::Call { builtin, .. } => table.get(*builtin as usize).copied().unwrap_or(false),
+        _ => false,
+    })
+}
+
 /// Implementation names in the signature table that have no function here
 /// (a test keeps this empty).
 pub fn missing_implementations() -> Vec<&'static str> {

@@ -123,10 +123,20 @@ fn in_lattice(x: f32) -> f32 {
     }
 }
 
-/// `x.floor()` as an integer (exact for |x| < 2³¹).
+/// The lattice cell of a coordinate from [`in_lattice`]: `x.floor()` as an
+/// integer, converted without the saturating cast's checks for NaN and
+/// overflow (which cannot occur within ±2²⁴), so that lane loops convert
+/// eight lanes in one instruction instead of one lane at a time.
 #[inline(always)]
-fn floor_i(x: f32) -> i32 {
-    x.floor() as i32
+fn lattice_cell(x: f32) -> i32 {
+    let f = x.floor();
+    if f.abs() <= 16_777_216.0 {
+        // SAFETY: f is a whole number within ±2²⁴, so it is no NaN and
+        // fits an i32.
+        unsafe { f.to_int_unchecked::<i32>() }
+    } else {
+        0
+    }
 }
 
 #[inline]
@@ -266,7 +276,7 @@ fn lattice_noise<const D: usize, const C: usize>(
     let mut w = [0.0f32; 4];
     for k in 0..D {
         let xk = in_lattice(x[k]);
-        cell[k] = floor_i(xk);
+        cell[k] = lattice_cell(xk);
         frac[k] = xk - cell[k] as f32;
         w[k] = fade(frac[k]);
     }
@@ -302,7 +312,7 @@ fn lattice_noise<const D: usize, const C: usize>(
 fn cell(x: [f32; 4], dims: usize, seed: u32) -> f32 {
     let mut c = [0i32; 4];
     for k in 0..dims {
-        c[k] = floor_i(in_lattice(x[k]));
+        c[k] = lattice_cell(in_lattice(x[k]));
     }
     (hash(c, dims.max(1), seed) >> 8) as f32 / (1u32 << 24) as f32
 }
