@@ -2,9 +2,12 @@
 //! `displaced` benchmark scene (`marbleprobe`: five octaves of 3-D noise)
 //! under the three lights of `../shared/bench` (ambient, distant, point),
 //! on the grid of a 32×32-micropolygon patch (33×33 points), as REYES
-//! dices it. Reported as shaded points per second.
+//! dices it. Reported as shaded points per second of the benchmark thread's
+//! own CPU time (on Linux; wall time elsewhere), so that other work on a
+//! shared machine does not count against it.
 //! `cargo bench -p sheen-shade --bench shading`
 
+use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use sheen_diag::{CollectingReporter, SourceMap};
 use sheen_math::{Matrix, Vec3};
@@ -50,7 +53,85 @@ fn patch(k: usize) -> Grid {
     g
 }
 
-fn shading(c: &mut Criterion) {
+/// The CPU time of the calling thread, in nanoseconds.
+#[cfg(target_os = "linux")]
+fn thread_cpu_ns() -> u64 {
+    #[repr(C)]
+    struct Timespec {
+        sec: i64,
+        nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, t: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut t = Timespec { sec: 0, nsec: 0 };
+    // SAFETY: `t` is a valid timespec for the call to fill.
+    unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    t.sec as u64 * 1_000_000_000 + t.nsec as u64
+}
+
+#[cfg(not(target_os = "linux"))]
+fn thread_cpu_ns() -> u64 {
+    use std::sync::OnceLock;
+    static START: OnceLock<std::time::Instant> = OnceLock::new();
+    START.get_or_init(std::time::Instant::now).elapsed().as_nanos() as u64
+}
+
+/// Criterion's measurement as the benchmark thread's CPU time.
+struct ThreadCpu;
+
+impl Measurement for ThreadCpu {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, start: u64) -> u64 {
+        thread_cpu_ns().saturating_sub(start)
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &CpuFormatter
+    }
+}
+
+/// Nanoseconds of CPU time, and points per CPU second.
+struct CpuFormatter;
+
+impl ValueFormatter for CpuFormatter {
+    fn scale_values(&self, _typical: f64, values: &mut [f64]) -> &'static str {
+        for v in values {
+            *v /= 1e3;
+        }
+        "µs cpu"
+    }
+    fn scale_throughputs(&self, _typical: f64, throughput: &Throughput, values: &mut [f64]) -> &'static str {
+        let per = match *throughput {
+            Throughput::Elements(n)
+            | Throughput::Bytes(n)
+            | Throughput::BytesDecimal(n)
+            | Throughput::Bits(n) => n as f64,
+        };
+        for v in values {
+            *v = per * 1e3 / *v;
+        }
+        "M points/s/core"
+    }
+    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+fn shading(c: &mut Criterion<ThreadCpu>) {
     let plastic = shader("shaders/plastic.sl");
     let marble = shader("crates/sheen-rsl/tests/corpus/marbleprobe.sl");
     let amb = shader("shaders/ambientlight.sl");
@@ -93,5 +174,9 @@ fn shading(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, shading);
+criterion_group! {
+    name = benches;
+    config = Criterion::default().with_measurement(ThreadCpu);
+    targets = shading
+}
 criterion_main!(benches);
