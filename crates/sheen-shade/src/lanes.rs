@@ -5,11 +5,11 @@
 //! block on the stack, once per call, rather than over a whole plane.
 
 /// Defines a function (of no generic parameters, returning nothing) whose
-/// body is compiled twice: as the build targets (SSE2 on a plain x86-64
-/// build) and, on x86-64, for AVX2, which is chosen at run time when the
-/// processor has it. Without FMA the AVX2 code does the same operations on
-/// eight lanes at a time instead of four, so the results are the same to
-/// the bit.
+/// body is compiled three times: as the build targets (SSE2 on a plain
+/// x86-64 build) and, on x86-64, for AVX2 and for AVX-512, the widest the
+/// processor has being chosen at run time. Without FMA the wider code does
+/// the same operations on eight or sixteen lanes at a time instead of four,
+/// so the results are the same to the bit.
 macro_rules! simd_fn {
     ($(#[$m:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:block) => {
         $(#[$m])*
@@ -17,9 +17,19 @@ macro_rules! simd_fn {
             #[inline(always)]
             fn portable($($arg: $ty),*) $body
             #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl")]
+            fn avx512($($arg: $ty),*) {
+                portable($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2")]
             fn avx2($($arg: $ty),*) {
                 portable($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            if $crate::lanes::has_avx512() {
+                // SAFETY: the processor has these AVX-512 sets, as just checked.
+                return unsafe { avx512($($arg),*) };
             }
             #[cfg(target_arch = "x86_64")]
             if std::arch::is_x86_feature_detected!("avx2") {
@@ -52,10 +62,37 @@ pub(crate) fn map<const I: usize, const O: usize>(
     f: impl Fn([f32; I]) -> [f32; O],
 ) {
     #[cfg(target_arch = "x86_64")]
+    if has_avx512() {
+        // SAFETY: the processor has these AVX-512 sets, as just checked.
+        return unsafe { map_avx512(ins, outs, f) };
+    }
+    #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor has AVX2, as just checked.
         return unsafe { map_avx2(ins, outs, f) };
     }
+    map_lanes(ins, outs, f)
+}
+
+/// The processor has the AVX-512 sets the lane loops are also compiled
+/// for (foundation, byte/word, dword/qword and 128/256-bit forms).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) fn has_avx512() -> bool {
+    std::arch::is_x86_feature_detected!("avx512f")
+        && std::arch::is_x86_feature_detected!("avx512bw")
+        && std::arch::is_x86_feature_detected!("avx512dq")
+        && std::arch::is_x86_feature_detected!("avx512vl")
+}
+
+/// [`map`] compiled for AVX-512, as by [`simd_fn`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl")]
+fn map_avx512<const I: usize, const O: usize>(
+    ins: [Plane<'_>; I],
+    outs: [&mut [f32]; O],
+    f: impl Fn([f32; I]) -> [f32; O],
+) {
     map_lanes(ins, outs, f)
 }
 
@@ -206,6 +243,14 @@ mod tests {
             unsafe { map_avx2(ins, split::<3>(&mut v), f) };
             for (a, b) in p.iter().zip(&v) {
                 assert_eq!(a.to_bits(), b.to_bits());
+            }
+            if has_avx512() {
+                let mut w = vec![0.0; 3 * n];
+                // SAFETY: the processor has these sets, as just checked.
+                unsafe { map_avx512(ins, split::<3>(&mut w), f) };
+                for (a, b) in p.iter().zip(&w) {
+                    assert_eq!(a.to_bits(), b.to_bits());
+                }
             }
         }
     }
