@@ -139,10 +139,23 @@ fn lattice_cell(x: f32) -> i32 {
     }
 }
 
-#[inline]
+/// The gradient's k-th coordinate from a lattice hash: byte k of the hash
+/// over 127.5, less 1.
+#[inline(always)]
 fn grad(h: u32, k: usize) -> f32 {
-    let bits = (h >> (8 * k)) & 0xff;
-    bits as f32 / 127.5 - 1.0
+    let bits = ((h >> (8 * k)) & 0xff) as f32;
+    over_127_5(bits) - 1.0
+}
+
+/// `b / 127.5` for a whole number b from 0 to 255, without dividing: b/128
+/// (exact) plus b times the rest of 1/127.5 gives the correctly rounded
+/// quotient for each of those 256 numbers (a test checks every one), at the
+/// cost of two multiplications and an addition instead of a division, the
+/// slowest step of a noise lane loop.
+#[inline(always)]
+fn over_127_5(b: f32) -> f32 {
+    const REST: f32 = (1.0f64 / 127.5 - 1.0 / 128.0) as f32;
+    b * (1.0 / 128.0) + b * REST
 }
 
 #[inline]
@@ -405,6 +418,14 @@ mod tests {
         });
         let pq = [3, 5, 1, 1];
         check(&out, &|p| (0.5 + 0.5 * periodic_gradient([p[0], p[1], 0.0, 0.0], 2, 0, pq)).clamp(0.0, 1.0));
+    }
+
+    #[test]
+    fn gradient_bytes_scale_as_by_division() {
+        for b in 0..=255u32 {
+            let b = b as f32;
+            assert_eq!(over_127_5(b).to_bits(), (b / 127.5).to_bits(), "{b}");
+        }
     }
 
     #[test]
