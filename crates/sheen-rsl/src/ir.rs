@@ -461,6 +461,67 @@ pub struct Code {
     /// A light shader with `illuminate` or `solar` (without, it is an
     /// ambient light).
     pub has_illuminate: bool,
+    /// What an executor has worked out about this code, kept with it.
+    pub memo: Memo,
+}
+
+/// A place for an executor (`sheen-shade`'s interpreter) to keep facts it
+/// derives from a [`Code`] once, instead of on every grid: filled on first
+/// use and shared by every thread running the code. It belongs to the
+/// code it was filled from, so a clone (which may then be edited) starts
+/// empty, and it takes no part in comparisons.
+#[derive(Default)]
+pub struct Memo(std::sync::OnceLock<Box<dyn std::any::Any + Send + Sync>>);
+
+impl Memo {
+    /// The facts of type `T` kept here, made by `make` the first time.
+    /// (A memo holds facts of one type; asked for another it makes them
+    /// afresh each time.)
+    pub fn get_or_make<T: std::any::Any + Send + Sync>(&self, make: impl FnOnce() -> T) -> MemoRef<'_, T> {
+        let mut make = Some(make);
+        let kept = self.0.get_or_init(|| Box::new(make.take().map(|f| f())));
+        match (kept.downcast_ref::<Option<T>>(), make) {
+            (Some(Some(t)), _) => MemoRef::Kept(t),
+            (_, Some(f)) => MemoRef::Made(f()),
+            // Unreachable: what was just made is a T.
+            (_, None) => unreachable!("a memo holds what it was just given"),
+        }
+    }
+}
+
+/// Facts from a [`Memo`]: kept there, or (asked for a type it does not
+/// keep) made for this one use.
+pub enum MemoRef<'a, T> {
+    Kept(&'a T),
+    Made(T),
+}
+
+impl<T> std::ops::Deref for MemoRef<'_, T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        match self {
+            MemoRef::Kept(t) => t,
+            MemoRef::Made(t) => t,
+        }
+    }
+}
+
+impl Clone for Memo {
+    fn clone(&self) -> Memo {
+        Memo::default()
+    }
+}
+
+impl PartialEq for Memo {
+    fn eq(&self, _: &Memo) -> bool {
+        true
+    }
+}
+
+impl fmt::Debug for Memo {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(if self.0.get().is_some() { "Memo(filled)" } else { "Memo(empty)" })
+    }
 }
 
 impl Code {

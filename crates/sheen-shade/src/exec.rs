@@ -44,7 +44,7 @@ pub(crate) struct Exec<'a> {
     pub object_to_current: Matrix,
     pub flip_normals: bool,
     /// What `attribute()` can read for the grid's primitive.
-    pub object_attributes: std::sync::Arc<[(String, sheen_rsl::ParamValue)]>,
+    pub object_attributes: &'a std::sync::Arc<[(String, sheen_rsl::ParamValue)]>,
     /// Parameters whose defaults are replaced (by the instance or a
     /// primitive variable).
     pub overridden: &'a [bool],
@@ -136,45 +136,50 @@ pub(crate) struct Control {
     /// The loops open, innermost last.
     loops: Vec<OpenLoop>,
     illum: Vec<IllumState>,
-    moves: Moves,
     /// The open `gather` loops.
     gathers: crate::library::GatherStack,
 }
 
-/// Which copies of the code may move their source instead of copying it:
-/// `%t = …; %v = copy %t` where the temporary %t is read nowhere else and
-/// the copy is reached only from the instruction writing it. Worked out
-/// the first time a run meets such a copy.
-#[derive(Default)]
-struct Moves {
-    ready: bool,
+/// What the interpreter works out about a program's code once, kept in
+/// the code's memo rather than found again on every grid.
+pub(crate) struct Facts {
     /// Places in the code that read each register.
     reads: Vec<u32>,
     /// Instructions some jump lands on.
     targets: Vec<bool>,
+    /// For each entry of `code.globals`: the code sets every lane of it
+    /// before anything reads it ([`written_before_read`]).
+    pub set_first: Vec<bool>,
+    /// The code calls a built-in that differences values over the grid.
+    pub differentiates: bool,
 }
 
-impl Moves {
-    fn analyse(&mut self, code: &Code) {
-        self.ready = true;
-        self.reads.clear();
-        self.reads.resize(code.regs.len(), 0);
-        self.targets.clear();
-        self.targets.resize(code.insts.len() + 1, false);
+impl Facts {
+    fn of(code: &Code) -> Facts {
+        let mut reads_of = vec![0u32; code.regs.len()];
+        let mut targets = vec![false; code.insts.len() + 1];
         for inst in &code.insts {
             reads(code, inst, |r| {
-                if let Some(c) = self.reads.get_mut(r as usize) {
+                if let Some(c) = reads_of.get_mut(r as usize) {
                     *c += 1;
                 }
             });
-            if let Some(t) = jump_target(inst).and_then(|pc| self.targets.get_mut(pc as usize)) {
+            if let Some(t) = jump_target(inst).and_then(|pc| targets.get_mut(pc as usize)) {
                 *t = true;
             }
         }
+        Facts {
+            reads: reads_of,
+            targets,
+            set_first: code.globals.iter().map(|&(_, r)| written_before_read(code, r)).collect(),
+            differentiates: library::differentiates(code),
+        }
     }
 
-    /// The copy at `pc` of `src` may take its storage.
-    fn may_move(&mut self, code: &Code, pc: usize, src: Reg) -> bool {
+    /// Whether the copy at `pc` of `src` may take its storage: `%t = …;
+    /// %v = copy %t` where the temporary %t is read nowhere else and the
+    /// copy is reached only from the instruction writing it.
+    fn may_move(&self, code: &Code, pc: usize, src: Reg) -> bool {
         if code.regs[src as usize].kind != RegKind::Temp || pc == 0 {
             return false;
         }
@@ -191,14 +196,15 @@ impl Moves {
             Inst::Call { dst, .. } => dst == Some(src),
             _ => false,
         };
-        if !written_just_before {
-            return false;
-        }
-        if !self.ready {
-            self.analyse(code);
-        }
-        self.reads.get(src as usize) == Some(&1) && !self.targets.get(pc).copied().unwrap_or(true)
+        written_just_before
+            && self.reads.get(src as usize) == Some(&1)
+            && !self.targets.get(pc).copied().unwrap_or(true)
     }
+}
+
+/// The facts of `code`, worked out the first time they are asked for.
+pub(crate) fn facts(code: &Code) -> sheen_rsl::ir::MemoRef<'_, Facts> {
+    code.memo.get_or_make(|| Facts::of(code))
 }
 
 /// Calls `f` with every register `inst` reads (a call's output arguments
@@ -332,14 +338,14 @@ pub(crate) fn run(code: &Code, rf: &mut RegFile, ex: &mut Exec, control: &mut Co
     let lib = library::resolved();
     let insts = &code.insts;
     let mut pc = 0usize;
-    let Control { loops, illum, moves, gathers } = control;
+    let Control { loops, illum, gathers } = control;
+    let facts = facts(code);
     loops.clear();
     illum.clear();
     gathers.clear();
     // Loop iterations on this grid so far: past the budget, the shader
     // stops (a loop that never ends cannot hang the render).
     let mut iterations = 0u64;
-    moves.ready = false;
     while pc < insts.len() {
         ex.pc = pc as u32;
         let inst = &insts[pc];
@@ -357,7 +363,7 @@ pub(crate) fn run(code: &Code, rf: &mut RegFile, ex: &mut Exec, control: &mut Co
                     && rf.lanes[d] == rf.lanes[s]
                     && rf.f[d].len() == rf.f[s].len()
                     && !rf.f[s].is_empty()
-                    && moves.may_move(code, pc - 1, src)
+                    && facts.may_move(code, pc - 1, src)
                 {
                     // The temporary is dead after this: hand its planes over.
                     rf.f.swap(d, s);

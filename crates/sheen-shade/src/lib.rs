@@ -459,7 +459,8 @@ impl ShadingContext {
         if self.steps.is_empty() {
             self.steps.push((0.0, 0.0));
         }
-        if library::differentiates(code) {
+        let facts = exec::facts(code);
+        if facts.differentiates {
             self.degenerate.find(grid);
         } else {
             self.degenerate.clear();
@@ -472,6 +473,9 @@ impl ShadingContext {
                 Const::Float(v) => rf.f[r].fill(*v),
                 Const::Triple(t) => rf.f[r].copy_from_slice(t),
                 Const::Matrix(m) => rf.f[r].copy_from_slice(m),
+                // Left from the last run of this program, unless its
+                // registers served another since.
+                Const::String(s) if rf.s[r].iter().all(|v| **v == **s) => {}
                 Const::String(s) => {
                     let s = rf.intern(s);
                     rf.s[r].fill(s);
@@ -514,7 +518,7 @@ impl ShadingContext {
         let ray_time = self.ray.time;
         let mut swapped = std::mem::take(&mut self.swapped);
         swapped.clear();
-        for &(g, reg) in &code.globals {
+        for (k, &(g, reg)) in code.globals.iter().enumerate() {
             let r = reg as usize;
             match (&role, GRID_GLOBALS.iter().find(|(gv, _)| *gv == g)) {
                 (Role::OnGrid, Some(&(_, gg))) => {
@@ -562,7 +566,7 @@ impl ShadingContext {
                     // Set by the shader or an illuminance loop; 0 until then
                     // (unless the shader surely sets it first).
                     _ => {
-                        if !exec::written_before_read(code, reg) {
+                        if !facts.set_first.get(k).copied().unwrap_or(false) {
                             rf.f[r].fill(0.0);
                         }
                     }
@@ -591,7 +595,7 @@ impl ShadingContext {
             shader_to_current,
             object_to_current,
             flip_normals: object.flip_normals,
-            object_attributes: object.attributes.clone(),
+            object_attributes: &object.attributes,
             overridden: &self.overridden,
             lights: &self.lights[..self.lights_used],
             displacement_params: if self.displaced { Some(&self.displacement_params) } else { None },

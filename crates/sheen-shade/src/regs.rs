@@ -35,7 +35,7 @@ impl RegFile {
         let count = code.regs.len();
         self.f.resize_with(count.max(self.f.len()), Vec::new);
         self.s.resize_with(count.max(self.s.len()), Vec::new);
-        let empty = self.empty.get_or_insert_with(|| Arc::from("")).clone();
+        let empty = self.empty.get_or_insert_with(|| Arc::from(""));
         self.lanes.clear();
         for (i, r) in code.regs.iter().enumerate() {
             let lanes = if r.varying { n } else { 1 };
