@@ -1054,7 +1054,7 @@ fn divides_by_zero(rf: &RegFile, ex: &Exec, b: Reg, comps: usize) -> bool {
 fn any_zero(values: &[f32]) -> bool {
     const LANES: usize = 32;
     let mut chunks = values.chunks_exact(LANES);
-    let found = (&mut chunks).any(|c| c.iter().fold(false, |zero, &x| zero | (x == 0.0)));
+    let found = chunks.any(|c| c.iter().fold(false, |zero, &x| zero | (x == 0.0)));
     found || chunks.remainder().contains(&0.0)
 }
 

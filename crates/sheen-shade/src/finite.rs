@@ -70,7 +70,7 @@ pub(crate) fn repair(values: &mut [f32], points: usize, fallback: Option<&[f32]>
 fn all_finite(values: &[f32]) -> bool {
     const LANES: usize = 32;
     let mut chunks = values.chunks_exact(LANES);
-    let whole = (&mut chunks).all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite()));
+    let whole = chunks.all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite()));
     whole && chunks.remainder().iter().all(|v| v.is_finite())
 }
 
