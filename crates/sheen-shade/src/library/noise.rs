@@ -123,16 +123,39 @@ fn in_lattice(x: f32) -> f32 {
     }
 }
 
-/// `x.floor()` as an integer (exact for |x| < 2³¹).
+/// The lattice cell of a coordinate from [`in_lattice`]: `x.floor()` as an
+/// integer, converted without the saturating cast's checks for NaN and
+/// overflow (which cannot occur within ±2²⁴), so that lane loops convert
+/// eight lanes in one instruction instead of one lane at a time.
 #[inline(always)]
-fn floor_i(x: f32) -> i32 {
-    x.floor() as i32
+fn lattice_cell(x: f32) -> i32 {
+    let f = x.floor();
+    if f.abs() <= 16_777_216.0 {
+        // SAFETY: f is a whole number within ±2²⁴, so it is no NaN and
+        // fits an i32.
+        unsafe { f.to_int_unchecked::<i32>() }
+    } else {
+        0
+    }
 }
 
-#[inline]
+/// The gradient's k-th coordinate from a lattice hash: byte k of the hash
+/// over 127.5, less 1.
+#[inline(always)]
 fn grad(h: u32, k: usize) -> f32 {
-    let bits = (h >> (8 * k)) & 0xff;
-    bits as f32 / 127.5 - 1.0
+    let bits = ((h >> (8 * k)) & 0xff) as f32;
+    over_127_5(bits) - 1.0
+}
+
+/// `b / 127.5` for a whole number b from 0 to 255, without dividing: b/128
+/// (exact) plus b times the rest of 1/127.5 gives the correctly rounded
+/// quotient for each of those 256 numbers (a test checks every one), at the
+/// cost of two multiplications and an addition instead of a division, the
+/// slowest step of a noise lane loop.
+#[inline(always)]
+fn over_127_5(b: f32) -> f32 {
+    const REST: f32 = (1.0f64 / 127.5 - 1.0 / 128.0) as f32;
+    b * (1.0 / 128.0) + b * REST
 }
 
 #[inline]
@@ -266,7 +289,7 @@ fn lattice_noise<const D: usize, const C: usize>(
     let mut w = [0.0f32; 4];
     for k in 0..D {
         let xk = in_lattice(x[k]);
-        cell[k] = floor_i(xk);
+        cell[k] = lattice_cell(xk);
         frac[k] = xk - cell[k] as f32;
         w[k] = fade(frac[k]);
     }
@@ -302,7 +325,7 @@ fn lattice_noise<const D: usize, const C: usize>(
 fn cell(x: [f32; 4], dims: usize, seed: u32) -> f32 {
     let mut c = [0i32; 4];
     for k in 0..dims {
-        c[k] = floor_i(in_lattice(x[k]));
+        c[k] = lattice_cell(in_lattice(x[k]));
     }
     (hash(c, dims.max(1), seed) >> 8) as f32 / (1u32 << 24) as f32
 }
@@ -395,6 +418,14 @@ mod tests {
         });
         let pq = [3, 5, 1, 1];
         check(&out, &|p| (0.5 + 0.5 * periodic_gradient([p[0], p[1], 0.0, 0.0], 2, 0, pq)).clamp(0.0, 1.0));
+    }
+
+    #[test]
+    fn gradient_bytes_scale_as_by_division() {
+        for b in 0..=255u32 {
+            let b = b as f32;
+            assert_eq!(over_127_5(b).to_bits(), (b / 127.5).to_bits(), "{b}");
+        }
     }
 
     #[test]
