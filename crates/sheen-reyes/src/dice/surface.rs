@@ -378,8 +378,32 @@ impl<S: Parametric> Piece<S> {
 }
 
 impl<S: Parametric> Surface for Piece<S> {
+    /// The bound of its range, grown along each edge shared with a coarser
+    /// neighbour to the neighbour's points around the edge's ends: the
+    /// points dicing puts on the neighbour's chords lie between those.
     fn bound(&self) -> Bound3 {
-        self.surface.bound(&self.range)
+        let Some(seams) = &self.seams else { return self.surface.bound(&self.range) };
+        let r = self.range;
+        let mut grown = r;
+        for (e, seams) in seams.iter().enumerate() {
+            let along_u = e < 2;
+            let (lo, hi) =
+                if along_u { (r.u0.min(r.u1), r.u0.max(r.u1)) } else { (r.v0.min(r.v1), r.v0.max(r.v1)) };
+            for end in [lo, hi] {
+                let Some((t0, t1, _)) = Self::seam_at(seams, end) else { continue };
+                for t in [t0, t1] {
+                    let (a, b) =
+                        if along_u { (&mut grown.u0, &mut grown.u1) } else { (&mut grown.v0, &mut grown.v1) };
+                    // Keeps the range's direction.
+                    if *a <= *b {
+                        (*a, *b) = (a.min(t), b.max(t));
+                    } else {
+                        (*a, *b) = (a.max(t), b.min(t));
+                    }
+                }
+            }
+        }
+        self.surface.bound(&grown)
     }
 
     fn dicing(&self, view: &View) -> Option<Dicing> {
