@@ -85,7 +85,8 @@ pub struct RenderSettings {
     pub progress: Option<Arc<dyn Progress>>,
 }
 
-/// Receives a render's progress (from the thread driving the render).
+/// Receives a render's progress (from the render's threads, one call at a
+/// time, with `done` ascending).
 pub trait Progress: Send + Sync + std::fmt::Debug {
     fn report(&self, done: usize, total: usize);
 }
@@ -147,6 +148,9 @@ pub struct RenderStats {
     pub grids: usize,
     /// One-sided grids culled whole before their surface shader ran.
     pub culled_grids: usize,
+    /// Dice jobs never diced nor shaded: in every bucket they reach, opaque
+    /// surfaces nearer than their bound hid all of it.
+    pub occluded_grids: usize,
     pub micropolygons: usize,
     /// Points run through the shaders.
     pub shaded_points: usize,
@@ -155,7 +159,8 @@ pub struct RenderStats {
     pub peak_grids: usize,
     /// Wall-clock time of bounding and splitting.
     pub split_time: Duration,
-    /// Wall-clock time of the buckets, shading included (the two overlap).
+    /// Wall-clock time of the buckets, shading included (each grid is
+    /// shaded by the first bucket that needs it).
     pub render_time: Duration,
     /// Summed over threads: dicing, shading and busting; sampling and
     /// resolving visible points; filtering with exposure and quantization.

@@ -1,18 +1,28 @@
 //! The stages of one render (reyes.md §2). Primitives are split into dice
 //! jobs up front (in parallel, gathered in object order) and each job is
-//! filed under the first row of buckets its bound reaches. Rows are then
-//! streamed top to bottom: while the buckets of one row are sampled,
-//! filtered and quantized in parallel, the jobs first needed by the next
-//! row are diced, displaced, culled, shaded and busted in parallel, each
-//! exactly once. A grid is freed as soon as the last row it reaches is
-//! done, so memory holds about two rows of grids, not the frame's.
+//! filed under every bucket its bound reaches (grown for displacement,
+//! motion and the lens), each bucket's list sorted front to back by the
+//! jobs' nearest possible depth. Buckets are then sampled, filtered and
+//! quantized on all threads, rows top to bottom ([`Deal`]), and a job is
+//! diced, displaced, culled, shaded and busted only when a bucket first
+//! needs its grid, exactly once: the other buckets needing it meanwhile
+//! wait for it. A grid is freed as soon as the last bucket it reaches is
+//! done, so memory holds about a row of grids, not the frame's.
 //!
-//! A shaded grid contributes to its own row and the rows below. Where
-//! displacement carried its micropolygons above its first row — beyond the
-//! primitive's `displacementbound` — those are dropped, with one warning
-//! per primitive. Every choice depends only on the frame (rows, bounds,
-//! grid numbers), never on timing, so the image does not depend on the
-//! number of threads.
+//! Occlusion culling: a bucket passes over a job when every sample under
+//! the job's raster bound already has an opaque surface nearer than the
+//! job's nearest depth. Its grid could not change the bucket (the sampler
+//! would skip it all the same), so the image is the one without culling;
+//! a job passed over by every bucket it reaches is never shaded. Only the
+//! opaque depth hides (semi-transparent surfaces never do), and nothing is
+//! passed over when hidden surfaces count for depth.
+//!
+//! Micropolygons that displacement carried beyond the primitive's
+//! `displacementbound` — out of the buckets picked for the job, or nearer
+//! than its bound — may be missing, with one warning per primitive. Every
+//! choice depends only on the frame (bounds, depths, job numbers, and the
+//! samples of nearer jobs), never on timing, so neither the image nor the
+//! counts depend on the number of threads.
 
 use crate::camera::PixelRect;
 use crate::dice::bounds::{key_plane, largest_stretch, Deforming, Expanded, Reach};
@@ -34,7 +44,7 @@ use sheen_shade::{
     Global, Grid, NonFiniteTally, RayContext, RayDepth, ShaderBinding, ShadingContext, ShadingEnv,
 };
 use std::collections::HashSet;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, AtomicU32, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -59,7 +69,7 @@ pub(crate) fn render_outputs(
 
     let start = Instant::now();
     let layout = Layout::new(setup);
-    let mut stream = Stream::new(&layout, jobs, setup);
+    let stream = Stream::new(&layout, jobs, setup);
     let camera = &setup.camera;
     let options = frame.options.queryable();
     let textures = sheen_tex::TextureCache::new(sheen_tex::CacheOptions {
@@ -89,14 +99,13 @@ pub(crate) fn render_outputs(
     let tracer = SceneTracer::new(frame, &objects, &motion, &reaches, setup, &unlit);
     let env = ShadingEnv { tracer: Some(&tracer), ..unlit };
     let trace_setup = t0.elapsed();
-    let shader =
-        Shader { contexts: Pool::default(), objects: &objects, motion: &motion, env: &env, setup, outputs };
+    let shader = Shader { objects: &objects, motion: &motion, env: &env, setup, outputs };
     let sample_outputs = SampleOutputs {
         shutter: setup.samples.motion.then_some(setup.shutter),
         depth: outputs.needs_depth,
         aov_floats: outputs.aov_floats,
     };
-    let mut images: Vec<PixelData> = outputs
+    let images: Vec<PixelData> = outputs
         .list
         .iter()
         .map(|o| {
@@ -123,33 +132,36 @@ pub(crate) fn render_outputs(
         outputs,
         samples: sample_outputs,
         timers: &timers,
-        works: Pool::default(),
         imager: imager.map(|b| (b, &env)),
     };
-    let mut warned = HashSet::new();
-    let first = stream.take_row(0);
-    let shaded = shader.shade_all(first, &timers);
-    stream.insert(0, shaded, &objects, &mut warned, reporter, stats);
-    for row in 0..layout.rows {
-        stream.sort_row(row);
-        let next = if row + 1 < layout.rows { stream.take_row(row + 1) } else { vec![] };
-        let (buckets, shaded) =
-            rayon::join(|| stream.sample_row(row, &hiding), || shader.shade_all(next, &timers));
-        for (column, bucket) in buckets.into_iter().enumerate() {
-            write_bucket(&mut images, outputs, &layout, layout.rect(column as i32, row), &bucket);
+    let threads = rayon::current_num_threads().max(1);
+    let deal = Deal::new(&layout, threads);
+    let finished = std::sync::Mutex::new((images, 0usize));
+    (0..threads).into_par_iter().with_max_len(1).for_each(|thread| {
+        let mut work = BucketWork::default();
+        let mut shading = ShadingWork::new(outputs);
+        let deal = &deal;
+        let buckets = (0..layout.rows)
+            .flat_map(|row| std::iter::from_fn(move || deal.take(row, thread).map(|c| (c, row))));
+        for (column, row) in buckets {
+            let pixels = stream.sample_bucket(column, row, &hiding, &shader, &mut work, &mut shading);
+            let Ok(mut finished) = finished.lock() else { return };
+            let (images, done) = &mut *finished;
+            write_bucket(images, outputs, &layout, layout.rect(column, row), &pixels);
+            *done += 1;
+            if let Some(progress) = &settings.progress {
+                // Under the lock: one call at a time, counts ascending.
+                progress.report(*done, layout.count());
+            }
         }
-        stream.finish_row(row);
-        if row + 1 < layout.rows {
-            stream.insert(row + 1, shaded, &objects, &mut warned, reporter, stats);
-        }
-        if let Some(progress) = &settings.progress {
-            progress.report((row as usize + 1) * layout.columns as usize, layout.count());
-        }
-    }
+        timers.shade.fetch_add(shading.nanos, Ordering::Relaxed);
+    });
+    let images = finished.into_inner().map(|(images, _)| images).unwrap_or_default();
+    stream.report_overdisplaced(&objects, reporter);
+    stream.count(stats);
     nonfinite.report(reporter);
     stats.render_time = start.elapsed();
     stats.buckets = layout.count();
-    stats.peak_grids = stream.peak;
     let mut rays = tracer.stats();
     rays.dice_time = trace_setup.saturating_sub(rays.build_time);
     stats.rays = Some(rays);
@@ -157,57 +169,6 @@ pub(crate) fn render_outputs(
     stats.sample_cpu = Duration::from_nanos(timers.sample.into_inner());
     stats.filter_cpu = Duration::from_nanos(timers.filter.into_inner());
     images
-}
-
-/// Reusable per-task memory: rayon makes a new task state for every piece
-/// of work it splits off, so each takes one from here and gives it back
-/// when dropped, instead of allocating afresh for every row.
-struct Pool<T> {
-    free: std::sync::Mutex<Vec<T>>,
-}
-
-impl<T> Default for Pool<T> {
-    fn default() -> Pool<T> {
-        Pool { free: std::sync::Mutex::new(vec![]) }
-    }
-}
-
-impl<T: Default> Pool<T> {
-    fn take(&self) -> Pooled<'_, T> {
-        self.take_or(T::default)
-    }
-
-    fn take_or(&self, make: impl FnOnce() -> T) -> Pooled<'_, T> {
-        let item = self.free.lock().ok().and_then(|mut f| f.pop()).unwrap_or_else(make);
-        Pooled { pool: self, item }
-    }
-}
-
-/// An item taken from a [`Pool`], returned to it when dropped.
-struct Pooled<'a, T: Default> {
-    pool: &'a Pool<T>,
-    item: T,
-}
-
-impl<T: Default> std::ops::Deref for Pooled<'_, T> {
-    type Target = T;
-    fn deref(&self) -> &T {
-        &self.item
-    }
-}
-
-impl<T: Default> std::ops::DerefMut for Pooled<'_, T> {
-    fn deref_mut(&mut self) -> &mut T {
-        &mut self.item
-    }
-}
-
-impl<T: Default> Drop for Pooled<'_, T> {
-    fn drop(&mut self) {
-        if let Ok(mut free) = self.pool.free.lock() {
-            free.push(std::mem::take(&mut self.item));
-        }
-    }
 }
 
 /// CPU time summed over threads, in nanoseconds.
@@ -477,137 +438,343 @@ impl Layout {
     }
 }
 
-/// The grids in flight: jobs waiting for their first row, shaded grids,
-/// and which buckets each reaches.
+/// Every dice job of the frame with the buckets it reaches, and its grid
+/// once some bucket has needed it.
 struct Stream {
-    /// Per row: the jobs first needed there (number, job), in job order.
-    waiting: Vec<Vec<(u32, DiceJob)>>,
-    /// Per job, its grid while live: boxed, so that the slots of the
-    /// frame's every job (tens of thousands at high resolutions) cost a
-    /// pointer each, not a whole grid header.
-    grids: Vec<Option<Box<ShadedGrid>>>,
-    /// Per bucket (row by row): the grids reaching it.
+    slots: Vec<Slot>,
+    /// Per bucket (row by row): the jobs whose raster bound reaches it,
+    /// front to back by their nearest possible depth, then job number.
     lists: Vec<Vec<u32>>,
-    /// Per row: the grids whose last row it is.
-    expiring: Vec<Vec<u32>>,
     layout: Layout,
-    columns: i32,
-    live: usize,
-    peak: usize,
+    counts: Counts,
+    /// Objects displaced beyond their displacement bound.
+    overdisplaced: std::sync::Mutex<Vec<usize>>,
+}
+
+/// One dice job and what became of it.
+struct Slot {
+    job: DiceJob,
+    /// The raster box of its bound ([`raster_bound`]), its nearest depth
+    /// (its bound's, so that of any micropolygon diced from it), and the
+    /// buckets it reaches.
+    raster: [f32; 4],
+    near: f32,
+    reach: Option<(i32, i32, i32, i32)>,
+    state: std::sync::Mutex<State>,
+    /// Signalled when the grid is shaded.
+    ready: std::sync::Condvar,
+    /// Buckets still to be done with it: at zero its grid is freed.
+    remaining: AtomicU32,
+    /// The first row of buckets that needed its grid (for `peak_grids`).
+    needed: AtomicI32,
+    /// Shading left a grid that some bucket it reaches can see.
+    kept: AtomicBool,
+}
+
+enum State {
+    Unshaded,
+    /// Being shaded by this thread.
+    Shading(std::thread::ThreadId),
+    Shaded(Option<Arc<ShadedGrid>>),
+    Freed,
+}
+
+/// Counts summed as jobs are shaded: which jobs are shaded does not
+/// depend on timing, so neither do they.
+#[derive(Default)]
+struct Counts {
+    shaded_jobs: AtomicUsize,
+    points: AtomicUsize,
+    facing_away: AtomicUsize,
+    grids: AtomicUsize,
+    micropolygons: AtomicUsize,
 }
 
 impl Stream {
     fn new(layout: &Layout, jobs: Vec<DiceJob>, setup: &FrameSetup) -> Stream {
-        let mut waiting: Vec<Vec<(u32, DiceJob)>> = (0..layout.rows).map(|_| vec![]).collect();
-        let count = jobs.len();
-        for (id, job) in jobs.into_iter().enumerate() {
-            if let Some((_, r0, _, _)) = layout.buckets(raster_bound(&job, setup)) {
-                waiting[r0 as usize].push((id as u32, job));
-            }
-        }
-        Stream {
-            waiting,
-            grids: (0..count).map(|_| None).collect(),
-            lists: vec![vec![]; layout.count()],
-            expiring: vec![vec![]; layout.rows as usize],
-            layout: *layout,
-            columns: layout.columns,
-            live: 0,
-            peak: 0,
-        }
-    }
-
-    fn take_row(&mut self, row: i32) -> Vec<(u32, DiceJob)> {
-        std::mem::take(&mut self.waiting[row as usize])
-    }
-
-    /// Files freshly shaded grids (first needed in `row`) under the
-    /// buckets they reach in that row and below.
-    fn insert(
-        &mut self,
-        row: i32,
-        shaded: Vec<(u32, usize, Shaded)>,
-        objects: &[Object],
-        warned: &mut HashSet<usize>,
-        reporter: &dyn Reporter,
-        stats: &mut RenderStats,
-    ) {
-        for (id, object, result) in shaded {
-            stats.shaded_points += result.points;
-            stats.culled_grids += result.culled as usize;
-            let Some(grid) = result.grid else { continue };
-            let Some((c0, r0, c1, r1)) = self.layout.buckets(grid.bound) else { continue };
-            if r0 < row && warned.insert(object) {
-                reporter.report(objects[object].warning(
-                    "is displaced beyond its displacement bound; the micropolygons outside it may be \
-                     missing (raise its \"displacementbound\")",
-                ));
-            }
-            let first = r0.max(row);
-            if first > r1 {
-                continue;
-            }
-            for r in first..=r1 {
-                for c in c0..=c1 {
-                    self.lists[(r * self.columns + c) as usize].push(id);
-                }
-            }
-            stats.grids += 1;
-            stats.micropolygons += grid.micropolygons();
-            self.expiring[r1 as usize].push(id);
-            self.grids[id as usize] = Some(Box::new(grid));
-            self.live += 1;
-            self.peak = self.peak.max(self.live);
-        }
-    }
-
-    /// Orders each bucket of `row` front to back (by nearest depth, then
-    /// grid number), which makes occlusion culling effective.
-    fn sort_row(&mut self, row: i32) {
-        let grids = &self.grids;
-        let depth = |g: u32| grids[g as usize].as_ref().map_or(f32::INFINITY, |g| g.zmin);
-        for c in 0..self.columns {
-            self.lists[(row * self.columns + c) as usize]
-                .sort_by(|&a, &b| depth(a).total_cmp(&depth(b)).then(a.cmp(&b)));
-        }
-    }
-
-    /// Samples, filters and quantizes the buckets of `row`, in parallel.
-    fn sample_row(&self, row: i32, h: &Hiding) -> Vec<BucketPixels> {
-        let layout = h.layout;
-        (0..layout.columns)
-            .into_par_iter()
-            .map_init(
-                || h.works.take(),
-                |work, column| {
-                    let work = &mut **work;
-                    let rect = layout.rect(column, row);
-                    let t0 = Instant::now();
-                    work.sampler.begin(rect.padded(layout.pad.0, layout.pad.1), &h.setup.samples, &h.samples);
-                    for &g in &self.lists[(row * layout.columns + column) as usize] {
-                        if let Some(grid) = &self.grids[g as usize] {
-                            work.sampler.add_grid(grid);
+        let mut lists = vec![vec![]; layout.count()];
+        let slots: Vec<Slot> = jobs
+            .into_iter()
+            .enumerate()
+            .map(|(id, job)| {
+                let raster = raster_bound(&job, setup);
+                let reach = layout.buckets(raster);
+                let mut buckets = 0;
+                if let Some((c0, r0, c1, r1)) = reach {
+                    for r in r0..=r1 {
+                        for c in c0..=c1 {
+                            lists[(r * layout.columns + c) as usize].push(id as u32);
                         }
                     }
-                    work.sampler.resolve();
-                    add_time(&h.timers.sample, t0);
-                    let t1 = Instant::now();
-                    let pixels = work.finish(rect, h);
-                    add_time(&h.timers.filter, t1);
-                    pixels
-                },
-            )
-            .collect()
+                    buckets = ((c1 - c0 + 1) * (r1 - r0 + 1)) as u32;
+                }
+                Slot {
+                    near: job.surface.bound().min.z,
+                    job,
+                    raster,
+                    reach,
+                    state: std::sync::Mutex::new(State::Unshaded),
+                    ready: std::sync::Condvar::new(),
+                    remaining: AtomicU32::new(buckets),
+                    needed: AtomicI32::new(i32::MAX),
+                    kept: AtomicBool::new(false),
+                }
+            })
+            .collect();
+        // Front to back, so that the jobs hidden behind nearer opaque
+        // surfaces find them already sampled.
+        lists.par_iter_mut().for_each(|list| {
+            list.sort_by(|&a, &b| slots[a as usize].near.total_cmp(&slots[b as usize].near).then(a.cmp(&b)))
+        });
+        Stream {
+            slots,
+            lists,
+            layout: *layout,
+            counts: Counts::default(),
+            overdisplaced: std::sync::Mutex::new(vec![]),
+        }
     }
 
-    /// Frees the grids no later row needs.
-    fn finish_row(&mut self, row: i32) {
-        for id in std::mem::take(&mut self.expiring[row as usize]) {
-            self.grids[id as usize] = None;
-            self.live -= 1;
+    /// Samples, filters and quantizes one bucket, shading the grids it
+    /// needs that no other bucket has shaded yet. A job whose every sample
+    /// here already has an opaque surface nearer than the job's nearest
+    /// depth is passed over unshaded: its grid could change nothing (the
+    /// sampler would skip it all the same), so the bucket comes out as if
+    /// it had been added. Culling is off when hidden surfaces count for
+    /// depth ([`BucketSampler::sees_hidden`]).
+    fn sample_bucket(
+        &self,
+        column: i32,
+        row: i32,
+        h: &Hiding,
+        shader: &Shader,
+        work: &mut BucketWork,
+        shading: &mut ShadingWork,
+    ) -> BucketPixels {
+        let layout = h.layout;
+        let rect = layout.rect(column, row);
+        let t0 = Instant::now();
+        let shade_before = shading.nanos;
+        work.sampler.begin(rect.padded(layout.pad.0, layout.pad.1), &h.setup.samples, &h.samples);
+        let list = &self.lists[(row * layout.columns + column) as usize];
+        if work.sampler.sees_hidden() {
+            // Order matters here (depths are summed as they come): the
+            // grids go in front to back by their own nearest depth.
+            let mut grids: Vec<(u32, Arc<ShadedGrid>)> = vec![];
+            for &id in list {
+                grids.extend(self.grid(id, row, shader, shading).map(|g| (id, g)));
+                self.release(id);
+            }
+            grids.sort_by(|a, b| a.1.zmin.total_cmp(&b.1.zmin).then(a.0.cmp(&b.0)));
+            for (_, grid) in grids {
+                work.sampler.add_grid(&grid);
+            }
+        } else {
+            for &id in list {
+                let slot = &self.slots[id as usize];
+                if !work.sampler.hidden(slot.raster, slot.near) {
+                    if let Some(grid) = self.grid(id, row, shader, shading) {
+                        work.sampler.add_grid(&grid);
+                    }
+                }
+                self.release(id);
+            }
         }
-        for c in 0..self.columns {
-            self.lists[(row * self.columns + c) as usize] = vec![];
+        work.sampler.resolve();
+        let shaded = Duration::from_nanos(shading.nanos - shade_before);
+        h.timers.sample.fetch_add(t0.elapsed().saturating_sub(shaded).as_nanos() as u64, Ordering::Relaxed);
+        let t1 = Instant::now();
+        let pixels = work.finish(rect, h);
+        add_time(&h.timers.filter, t1);
+        pixels
+    }
+
+    /// Job `id`'s shaded grid, shading it if no bucket has yet; a bucket
+    /// of `row` needs it. Shading is a pure function of the job, so which
+    /// thread does it does not matter; the others needing it meanwhile
+    /// wait. Shading never enters rayon (rays are traced on the shading
+    /// thread), so a waiting thread never waits for work queued behind it.
+    fn grid(&self, id: u32, row: i32, shader: &Shader, work: &mut ShadingWork) -> Option<Arc<ShadedGrid>> {
+        let slot = &self.slots[id as usize];
+        slot.needed.fetch_min(row, Ordering::Relaxed);
+        let me = std::thread::current().id();
+        let mut state = slot.state.lock().unwrap_or_else(|e| e.into_inner());
+        loop {
+            match &*state {
+                State::Shaded(grid) => return grid.clone(),
+                State::Freed => return None,
+                State::Shading(by) if *by == me => {
+                    // Asked again further up this thread's own stack (only
+                    // if shading ever entered rayon and picked up a bucket):
+                    // shading it again gives the same grid, without waiting
+                    // for ourselves.
+                    drop(state);
+                    return shader.shade(id, &slot.job, work).grid.map(Arc::new);
+                }
+                State::Shading(_) => state = slot.ready.wait(state).unwrap_or_else(|e| e.into_inner()),
+                State::Unshaded => break,
+            }
+        }
+        *state = State::Shading(me);
+        drop(state);
+        // Should shading panic, the waiting threads are let go (seeing no
+        // grid) rather than left waiting for ever.
+        struct Done<'a>(&'a Slot, Option<Arc<ShadedGrid>>);
+        impl Drop for Done<'_> {
+            fn drop(&mut self) {
+                let mut state = self.0.state.lock().unwrap_or_else(|e| e.into_inner());
+                *state = State::Shaded(self.1.take());
+                self.0.ready.notify_all();
+            }
+        }
+        let mut done = Done(slot, None);
+        let t0 = Instant::now();
+        let shaded = shader.shade(id, &slot.job, work);
+        work.nanos += t0.elapsed().as_nanos() as u64;
+        let c = &self.counts;
+        c.shaded_jobs.fetch_add(1, Ordering::Relaxed);
+        c.points.fetch_add(shaded.points, Ordering::Relaxed);
+        c.facing_away.fetch_add(shaded.culled as usize, Ordering::Relaxed);
+        let grid = shaded.grid?;
+        // Buckets were picked before shading, by the job's bound: what a
+        // displacement carried beyond it is missing.
+        let (c0, r0, c1, r1) = slot.reach?;
+        let (gc0, gr0, gc1, gr1) = self.layout.buckets(grid.bound)?;
+        if gc0 < c0 || gr0 < r0 || gc1 > c1 || gr1 > r1 {
+            if let Ok(mut over) = self.overdisplaced.lock() {
+                over.push(slot.job.object);
+            }
+        }
+        if gc0.max(c0) > gc1.min(c1) || gr0.max(r0) > gr1.min(r1) {
+            return None;
+        }
+        c.grids.fetch_add(1, Ordering::Relaxed);
+        c.micropolygons.fetch_add(grid.micropolygons(), Ordering::Relaxed);
+        slot.kept.store(true, Ordering::Relaxed);
+        let grid = Arc::new(grid);
+        done.1 = Some(grid.clone());
+        Some(grid)
+    }
+
+    /// A bucket is done with job `id`; after the last, its grid is freed.
+    fn release(&self, id: u32) {
+        let slot = &self.slots[id as usize];
+        if slot.remaining.fetch_sub(1, Ordering::AcqRel) == 1 {
+            *slot.state.lock().unwrap_or_else(|e| e.into_inner()) = State::Freed;
+        }
+    }
+
+    /// Warns once per object displaced beyond its displacement bound, in
+    /// object order.
+    fn report_overdisplaced(&self, objects: &[Object], reporter: &dyn Reporter) {
+        let mut over = self.overdisplaced.lock().map(|o| o.clone()).unwrap_or_default();
+        over.sort_unstable();
+        over.dedup();
+        for object in over {
+            reporter.report(objects[object].warning(
+                "is displaced beyond its displacement bound; the micropolygons outside it may be \
+                 missing (raise its \"displacementbound\")",
+            ));
+        }
+    }
+
+    /// The frame's counts into `stats`. A grid is counted as held from the
+    /// first row of buckets that needed it to the last its job reaches.
+    fn count(&self, stats: &mut RenderStats) {
+        let c = &self.counts;
+        stats.shaded_points = c.points.load(Ordering::Relaxed);
+        stats.culled_grids = c.facing_away.load(Ordering::Relaxed);
+        stats.grids = c.grids.load(Ordering::Relaxed);
+        stats.micropolygons = c.micropolygons.load(Ordering::Relaxed);
+        let filed = self.slots.iter().filter(|s| s.reach.is_some()).count();
+        stats.occluded_grids = filed - c.shaded_jobs.load(Ordering::Relaxed);
+        let mut change = vec![0i64; self.layout.rows as usize + 1];
+        for slot in self.slots.iter().filter(|s| s.kept.load(Ordering::Relaxed)) {
+            if let Some((_, _, _, last)) = slot.reach {
+                let first = slot.needed.load(Ordering::Relaxed).min(last);
+                change[first as usize] += 1;
+                change[last as usize + 1] -= 1;
+            }
+        }
+        let mut live = 0i64;
+        stats.peak_grids = change
+            .iter()
+            .map(|d| {
+                live += d;
+                live
+            })
+            .max()
+            .unwrap_or(0) as usize;
+    }
+}
+
+/// Hands out the buckets: each row is dealt to the threads in stretches
+/// of columns, one per thread, which each takes from its left end; a
+/// thread with none left in the row takes from the right end of the
+/// stretch with the most left. So the buckets sampled at once are apart
+/// and rarely need the same grid at the same moment, while each thread
+/// goes on next to the bucket it just did, whose grids it has shaded.
+/// Rows are not waited for: a thread done with one goes on to the next.
+struct Deal {
+    columns: i32,
+    stretch: i32,
+    threads: usize,
+    /// Per row and stretch: the first and one past the last column not
+    /// yet taken (packed, low half first), relative to the stretch.
+    left: Vec<AtomicU64>,
+}
+
+impl Deal {
+    fn new(layout: &Layout, threads: usize) -> Deal {
+        let columns = layout.columns;
+        let stretch = (columns + threads as i32 - 1) / threads as i32;
+        let left = (0..layout.rows as usize * threads)
+            .map(|k| {
+                let t = (k % threads) as i32;
+                let width = (columns - t * stretch).clamp(0, stretch);
+                AtomicU64::new((width as u64) << 32)
+            })
+            .collect();
+        Deal { columns, stretch, threads, left }
+    }
+
+    /// The next column of `row` for thread `thread`, if any is left.
+    fn take(&self, row: i32, thread: usize) -> Option<i32> {
+        let at = |t: usize| &self.left[row as usize * self.threads + t];
+        let column = |t: usize, k: u64| t as i32 * self.stretch + k as i32;
+        if let Some(k) = take_end(at(thread), false) {
+            return Some(column(thread, k));
+        }
+        loop {
+            let most = (0..self.threads)
+                .map(|t| {
+                    let v = at(t).load(Ordering::Acquire);
+                    ((v >> 32).saturating_sub(v & 0xffff_ffff), t)
+                })
+                .max()?;
+            if most.0 == 0 {
+                return None;
+            }
+            if let Some(k) = take_end(at(most.1), true) {
+                return Some(column(most.1, k)).filter(|&c| c < self.columns);
+            }
+        }
+    }
+}
+
+/// Takes the first (or last) position of a packed range, unless empty.
+fn take_end(range: &AtomicU64, last: bool) -> Option<u64> {
+    let mut v = range.load(Ordering::Acquire);
+    loop {
+        let (front, back) = (v & 0xffff_ffff, v >> 32);
+        if front >= back {
+            return None;
+        }
+        let (taken, next) =
+            if last { (back - 1, (back - 1) << 32 | front) } else { (front, back << 32 | (front + 1)) };
+        match range.compare_exchange_weak(v, next, Ordering::AcqRel, Ordering::Acquire) {
+            Ok(_) => return Some(taken),
+            Err(now) => v = now,
         }
     }
 }
@@ -686,8 +853,6 @@ struct Shaded {
 
 /// Dices, shades and busts jobs.
 struct Shader<'a> {
-    /// Shading memory, reused across rows.
-    contexts: Pool<(ShadingContext, Grid)>,
     objects: &'a [Object<'a>],
     motion: &'a [Movement],
     env: &'a ShadingEnv<'a>,
@@ -695,31 +860,24 @@ struct Shader<'a> {
     outputs: &'a Outputs,
 }
 
-impl Shader<'_> {
-    /// Shades `jobs` in parallel; results in job order, each with its
-    /// number and object.
-    fn shade_all(&self, jobs: Vec<(u32, DiceJob)>, timers: &Timers) -> Vec<(u32, usize, Shaded)> {
-        jobs.into_par_iter()
-            .map_init(
-                || {
-                    self.contexts.take_or(|| {
-                        let mut context = ShadingContext::new();
-                        context.keep_outputs(&self.outputs.kept);
-                        (context, Grid::default())
-                    })
-                },
-                |work, (id, job)| {
-                    let (context, grid) = &mut **work;
-                    let t0 = Instant::now();
-                    let shaded = self.shade(id, &job, context, grid);
-                    add_time(&timers.shade, t0);
-                    (id, job.object, shaded)
-                },
-            )
-            .collect()
-    }
+/// One thread's shading memory, and the time it spent shading.
+struct ShadingWork {
+    context: ShadingContext,
+    grid: Grid,
+    nanos: u64,
+}
 
-    fn shade(&self, id: u32, job: &DiceJob, context: &mut ShadingContext, grid: &mut Grid) -> Shaded {
+impl ShadingWork {
+    fn new(outputs: &Outputs) -> ShadingWork {
+        let mut context = ShadingContext::new();
+        context.keep_outputs(&outputs.kept);
+        ShadingWork { context, grid: Grid::default(), nanos: 0 }
+    }
+}
+
+impl Shader<'_> {
+    fn shade(&self, id: u32, job: &DiceJob, work: &mut ShadingWork) -> Shaded {
+        let (context, grid) = (&mut work.context, &mut work.grid);
         let object = &self.objects[job.object];
         let a = object.attributes();
         let camera = &self.setup.camera;
@@ -778,7 +936,6 @@ struct Hiding<'a> {
     outputs: &'a Outputs,
     samples: SampleOutputs,
     timers: &'a Timers,
-    works: Pool<BucketWork>,
     /// The `Imager` shader, run on the exposed colour before quantizing.
     imager: Option<(ShaderBinding<'a>, &'a ShadingEnv<'a>)>,
 }

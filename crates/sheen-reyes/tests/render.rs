@@ -321,6 +321,97 @@ fn images_are_identical_for_any_thread_count_and_bucket_size() {
     assert_eq!(one.pixels, render_with(&other_buckets, 2).pixels);
 }
 
+/// An opaque square at depth 3 over the middle of a perspective frame,
+/// with `hidden` small spheres wholly behind it, a few beside it in plain
+/// view and one on a floor (64 × 48 pixels, 8-pixel buckets).
+fn hidden_spheres_frame(hidden: usize) -> Frame {
+    let mut prims = vec![primitive(
+        flat(&[[-1.0, -1.0], [-1.0, 1.0], [1.0, 1.0], [1.0, -1.0]], 3.0),
+        coloured(Color::new(0.9, 0.8, 0.1), Color::WHITE),
+        Matrix::IDENTITY,
+    )];
+    for k in 0..hidden {
+        // Within x, y ∈ [-1.2, 1.2] at depth 6 to 8: seen from the eye,
+        // inside the square's silhouette (it spans ±2 at depth 6).
+        let (x, y) = ((k % 4) as f32 * 0.8 - 1.2, (k / 4 % 4) as f32 * 0.8 - 1.2);
+        let at = Matrix::translate(Vec3::new(x, y, 6.0 + (k / 16) as f32));
+        prims.push(primitive(sphere(0.3), coloured(Color::new(0.1, 0.5, 0.9), Color::WHITE), at));
+    }
+    // A floor receding from depth 2 to 14 below, partly behind the square,
+    // with a sphere standing on it.
+    let floor =
+        polygon(&[[-4.0, -1.6, 2.0], [-4.0, -1.6, 14.0], [4.0, -1.6, 14.0], [4.0, -1.6, 2.0]], vec![]);
+    prims.push(primitive(floor, coloured(Color::new(0.3, 0.7, 0.3), Color::WHITE), Matrix::IDENTITY));
+    prims.push(primitive(
+        sphere(0.5),
+        coloured(Color::new(0.9, 0.9, 0.9), Color::WHITE),
+        Matrix::translate(Vec3::new(2.2, -1.3, 6.0)),
+    ));
+    // Beside the square, and one half behind its edge.
+    for k in 0..4 {
+        let at = Matrix::translate(Vec3::new(-2.0 + 2.0 * k as f32, 1.7 - 0.8 * (k / 3) as f32, 5.0));
+        prims.push(primitive(sphere(0.4), coloured(Color::new(0.8, 0.2, 0.3), Color::WHITE), at));
+    }
+    let options = Options {
+        xres: 64,
+        yres: 48,
+        pixel_samples: (3, 3),
+        bucket_size: (8, 8),
+        displays: vec![Display {
+            name: "z.tif".into(),
+            driver: "file".into(),
+            mode: "rgbaz".into(),
+            ..Display::default()
+        }],
+        ..Options::default()
+    };
+    frame(options, Projection::Perspective { fov: 60.0 }, prims, vec![])
+}
+
+fn render_stats(frame: &Frame, threads: usize) -> (RenderedImage, sheen_reyes::RenderStats) {
+    let reporter = CollectingReporter::default();
+    let mut out = render(frame, &RenderSettings { threads: Some(threads), ..Default::default() }, &reporter);
+    assert!(reporter.take().is_empty());
+    (out.images.remove(0), out.stats)
+}
+
+#[test]
+fn grids_hidden_behind_opaque_surfaces_are_neither_shaded_nor_change_the_image() {
+    let (alone, alone_stats) = render_stats(&hidden_spheres_frame(0), 2);
+    let f = hidden_spheres_frame(32);
+    let (image, stats) = render_stats(&f, 2);
+    // The spheres behind the square are all culled unshaded, and the
+    // picture (depth included) is the one without them.
+    assert!(stats.occluded_grids >= alone_stats.occluded_grids + 32, "{stats:?}");
+    assert_eq!(stats.shaded_points, alone_stats.shaded_points, "{stats:?} vs {alone_stats:?}");
+    assert_eq!(stats.grids, alone_stats.grids);
+    assert_eq!(image.pixels, alone.pixels);
+    // Whatever the number of threads: the same picture and counts.
+    for threads in [1, 3] {
+        let (other, other_stats) = render_stats(&f, threads);
+        assert_eq!(other.pixels, image.pixels, "{threads} threads");
+        assert_eq!(
+            (other_stats.occluded_grids, other_stats.shaded_points, other_stats.peak_grids),
+            (stats.occluded_grids, stats.shaded_points, stats.peak_grids),
+            "{threads} threads"
+        );
+    }
+    // A depth filter that looks past the nearest surface needs the hidden
+    // ones: nothing is culled, the depths change, and the colours are
+    // those of the render that culled.
+    let mut far = f.clone();
+    far.options.depth_filter = "max".into();
+    let (deep, deep_stats) = render_stats(&far, 2);
+    assert_eq!(deep_stats.occluded_grids, 0, "{deep_stats:?}");
+    assert!(deep_stats.shaded_points > stats.shaded_points);
+    assert_ne!(deep.pixels, image.pixels);
+    let colours = |image: &RenderedImage| -> Vec<f32> {
+        let pixels = (0..image.height).flat_map(|y| (0..image.width).map(move |x| (x, y)));
+        pixels.flat_map(|(x, y)| (0..4).map(move |c| image.value(x, y, c))).collect()
+    };
+    assert_eq!(colours(&deep), colours(&image));
+}
+
 #[test]
 fn absurdly_many_threads_are_cut_down_with_a_warning_and_the_image_is_the_same() {
     // Asked for a million, a render used to start threads until the system

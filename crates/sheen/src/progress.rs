@@ -50,12 +50,13 @@ impl Progress for Bar {
 pub fn stats_text(s: &RenderStats) -> String {
     let secs = |d: Duration| format!("{:.3} s", d.as_secs_f64());
     format!(
-        "primitives {}\ngrids {} (culled facing away: {}, at most {} held at once)\nmicropolygons {}\n\
-         shaded points {}\nbuckets {}\nsplit {} wall\nbuckets {} wall (shading overlaps sampling)\n\
+        "primitives {}\ngrids {} (culled facing away: {}, culled by occlusion: {}, at most {} held at once)\n\
+         micropolygons {}\nshaded points {}\nbuckets {}\nsplit {} wall\nbuckets {} wall (shading included)\n\
          dice, shade and bust {} cpu\nsample {} cpu\nfilter and quantize {} cpu\n",
         s.primitives,
         s.grids,
         s.culled_grids,
+        s.occluded_grids,
         s.peak_grids,
         s.micropolygons,
         s.shaded_points,

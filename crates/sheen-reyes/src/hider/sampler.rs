@@ -388,6 +388,22 @@ impl BucketSampler {
         }
     }
 
+    /// Surfaces hidden behind opaque ones count (for depth), so nothing
+    /// may be skipped as hidden.
+    pub(crate) fn sees_hidden(&self) -> bool {
+        self.all_depths
+    }
+
+    /// Whether nothing at depth `z` or beyond within the raster box
+    /// `bound` can change the bucket: every sample under it has an opaque
+    /// surface nearer than z (or there is no sample under it).
+    pub(crate) fn hidden(&self, [x0, y0, x1, y1]: [f32; 4], z: f32) -> bool {
+        match self.region.cells_of(&[[x0, y0, 0.0], [x1, y1, 0.0]]) {
+            Some(cells) => self.occluded(cells, z),
+            None => true,
+        }
+    }
+
     /// Whether every sample in `cells` has an opaque surface nearer than
     /// z, so that nothing at z or beyond can change it. (Grids arrive front
     /// to back, which makes this catch most hidden ones.)
