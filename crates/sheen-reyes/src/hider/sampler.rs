@@ -129,6 +129,10 @@ pub(crate) struct BucketSampler {
     outputs: SampleOutputs,
     /// Every hit counts for depth (no opaque-z shortcut).
     all_depths: bool,
+    /// At least the farthest of `opaque_z` over the region, and whether
+    /// `opaque_z` changed since it was found ([`BucketSampler::hidden`]).
+    farthest_opaque: f32,
+    opaque_changed: bool,
     /// A scratch value of output variables, and zeros as many.
     aov_value: Vec<f32>,
     aov_zero: Vec<f32>,
@@ -338,6 +342,7 @@ impl BucketSampler {
         self.opaque_z.clear();
         // Padded, for reads of several samples at once past the last.
         self.opaque_z.resize(n + SAMPLE_PAD, f32::INFINITY);
+        (self.farthest_opaque, self.opaque_changed) = (f32::INFINITY, false);
         // Read only where opaque_z is finite, so left as they were.
         self.opaque_key.resize(n, u64::MAX);
         self.opaque_rgba.resize(n, [0.0; 4]);
@@ -397,11 +402,26 @@ impl BucketSampler {
     /// Whether nothing at depth `z` or beyond within the raster box
     /// `bound` can change the bucket: every sample under it has an opaque
     /// surface nearer than z (or there is no sample under it).
-    pub(crate) fn hidden(&self, [x0, y0, x1, y1]: [f32; 4], z: f32) -> bool {
-        match self.region.cells_of(&[[x0, y0, 0.0], [x1, y1, 0.0]]) {
-            Some(cells) => self.occluded(cells, z),
-            None => true,
+    ///
+    /// Most boxes so hidden lie behind a bucket covered all over, so the
+    /// farthest opaque depth of the whole region answers first. It is
+    /// found again only when a box turns out hidden after opaque surfaces
+    /// changed: opaque depths only come nearer, so a stale one still
+    /// bounds them.
+    pub(crate) fn hidden(&mut self, [x0, y0, x1, y1]: [f32; 4], z: f32) -> bool {
+        if self.farthest_opaque < z {
+            return true;
         }
+        let Some(cells) = self.region.cells_of(&[[x0, y0, 0.0], [x1, y1, 0.0]]) else { return true };
+        if !self.occluded(cells, z) {
+            return false;
+        }
+        if self.opaque_changed {
+            let n = self.region.len();
+            self.farthest_opaque = self.opaque_z[..n].iter().fold(f32::NEG_INFINITY, |m, &o| m.max(o));
+            self.opaque_changed = false;
+        }
+        true
     }
 
     /// Whether every sample in `cells` has an opaque surface nearer than
@@ -412,7 +432,10 @@ impl BucketSampler {
         !self.all_depths
             && (cells.y0..=cells.y1).all(|gy| {
                 let row = self.region.index_of_cell(cells.x0, gy);
-                self.opaque_z[row..=row + (cells.x1 - cells.x0) as usize].iter().all(|&o| o < z)
+                // A row's farthest at once (no branch per sample: it
+                // vectorizes); opaque depths are never NaN.
+                let row = &self.opaque_z[row..=row + (cells.x1 - cells.x0) as usize];
+                row.iter().fold(f32::NEG_INFINITY, |m, &o| m.max(o)) < z
             })
     }
 
@@ -910,6 +933,7 @@ impl BucketSampler {
         let matte = grid.matte;
         if oi[0] >= 1.0 && oi[1] >= 1.0 && oi[2] >= 1.0 {
             self.opaque_z[idx] = z;
+            self.opaque_changed = true;
             self.opaque_key[idx] = key;
             self.opaque_rgba[idx] = if matte { [0.0; 4] } else { [ci[0], ci[1], ci[2], 1.0] };
             if a > 0 {
