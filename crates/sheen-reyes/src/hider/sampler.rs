@@ -1153,6 +1153,11 @@ struct Sweep {
     /// Raster shift per unit of lens offset, its middle and half-range.
     lens_mid: [f32; 2],
     lens_half: [f32; 2],
+    /// When the quad at t0 is strictly convex, its edges (start x, start
+    /// y, dx, dy, oriented so that the inside is where dx·(y − sy) −
+    /// dy·(x − sx) ≥ 0): whatever stays within the grown box's slack of
+    /// every corner stays within the same slack of the quad.
+    edges: Option<[[f32; 4]; 4]>,
 }
 
 impl Sweep {
@@ -1213,7 +1218,9 @@ impl Sweep {
             per_time: if span[1] > span[0] { 1.0 / (span[1] - span[0]) } else { 0.0 },
             lens_mid,
             lens_half,
+            edges: None,
         };
+        let sweep = Sweep { edges: convex_edges(a), ..sweep };
         let values = [sweep.lo, sweep.hi, motion, sweep.grow, lens_mid, lens_half];
         (values.iter().flatten().all(|v| v.is_finite()) && sweep.per_time.is_finite()).then_some(sweep)
     }
@@ -1256,14 +1263,41 @@ impl Sweep {
                 gx += lx[k].abs() * self.lens_half[0];
                 gy += ly[k].abs() * self.lens_half[1];
             }
-            let inside = (ux >= self.lo[0] - gx)
+            let mut inside = (ux >= self.lo[0] - gx)
                 & (ux <= self.hi[0] + gx)
                 & (uy >= self.lo[1] - gy)
                 & (uy <= self.hi[1] + gy);
+            if let Some(edges) = &self.edges {
+                for &[sx, sy, dx, dy] in edges {
+                    let e = dx * (uy - sy) - dy * (ux - sx);
+                    inside &= e >= -(dy.abs() * gx + dx.abs() * gy);
+                }
+            }
             bits |= (inside as u32) << k;
         }
         bits & live
     }
+}
+
+/// The edges of `quad` in raster space for [`Sweep`], when it is strictly
+/// convex (every turn the same way, none straight); `None` otherwise.
+fn convex_edges(quad: &[[f32; 3]; 4]) -> Option<[[f32; 4]; 4]> {
+    let d: [[f32; 2]; 4] = std::array::from_fn(|c| {
+        let (a, b) = (quad[c], quad[(c + 1) % 4]);
+        [b[0] - a[0], b[1] - a[1]]
+    });
+    let turns: [f32; 4] = std::array::from_fn(|c| {
+        let (u, v) = (d[c], d[(c + 1) % 4]);
+        u[0] * v[1] - u[1] * v[0]
+    });
+    let sign = if turns.iter().all(|&t| t > 0.0) {
+        1.0
+    } else if turns.iter().all(|&t| t < 0.0) {
+        -1.0
+    } else {
+        return None;
+    };
+    Some(std::array::from_fn(|c| [quad[c][0], quad[c][1], d[c][0] * sign, d[c][1] * sign]))
 }
 
 /// The bits of lanes `start..start + LANES` before `end`.

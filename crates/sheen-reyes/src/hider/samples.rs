@@ -270,10 +270,13 @@ impl SampleRegion {
     /// (inclusive, with the slack of [`SampleRegion::cells`]), or `None`.
     #[inline]
     pub(super) fn pixels_under(&self, lo: [f32; 2], hi: [f32; 2]) -> Option<(i32, i32, i32, i32)> {
-        let (px0, py0) = (self.gx0.div_euclid(self.xs), self.gy0.div_euclid(self.ys));
-        let (pw, ph) = (self.gw / self.xs, self.gh / self.ys);
-        let (x0, x1) = Self::cells(lo[0], hi[0], 1, px0, pw);
-        let (y0, y1) = Self::cells(lo[1], hi[1], 1, py0, ph);
+        let [rx0, ry0, rx1, ry1] = self.reach;
+        if !(hi[0] >= rx0 && lo[0] <= rx1 && hi[1] >= ry0 && lo[1] <= ry1) {
+            return None;
+        }
+        let r = self.rect;
+        let (x0, x1) = Self::cells(lo[0], hi[0], 1, r.x0, r.x1 - r.x0);
+        let (y0, y1) = Self::cells(lo[1], hi[1], 1, r.y0, r.y1 - r.y0);
         (x0 <= x1 && y0 <= y1).then_some((x0, y0, x1, y1))
     }
 
