@@ -140,6 +140,10 @@ pub(crate) struct BucketSampler {
     end_keys: Vec<(usize, usize, f32)>,
     /// The region's samples have their times and lens points.
     blur_ready: bool,
+    /// With times: `opaque_z` in the time-stratum order (padded), for
+    /// weeding out samples already nearer than a moving micropolygon
+    /// several at once.
+    opaque_z_by_time: Vec<f32>,
     key_corners: Vec<[[f32; 3]; 4]>,
 }
 
@@ -379,6 +383,12 @@ impl BucketSampler {
             if !self.blur_ready {
                 self.region.set_times_and_lens(self.outputs.shutter, lens.is_some());
                 self.blur_ready = true;
+                let (by_time, z) = (&self.region.stratum_of, &self.opaque_z);
+                self.opaque_z_by_time.clear();
+                self.opaque_z_by_time.resize(by_time.len() + SAMPLE_PAD, f32::INFINITY);
+                for (i, &offset) in by_time.iter().enumerate() {
+                    self.opaque_z_by_time[offset as usize] = z[i];
+                }
             }
             self.add_blurred_micropolygons(grid, lens);
         } else if grid.smooth {
@@ -495,7 +505,10 @@ impl BucketSampler {
                 let [rx, ry] = lens.map_or([0.0; 2], |l| l.coc_of(lens_factors));
                 let bound = [[lo[0] - rx, lo[1] - ry, 0.0], [hi[0] + rx, hi[1] + ry, 0.0]];
                 let Some(cells) = self.region.cells_of(&bound) else { continue };
-                if self.occluded(cells, lo[2]) {
+                // Moving far: each time stratum meets only where the
+                // micropolygon is during it (and is culled there on its own).
+                let by_time = !times.is_empty() && (hi[0] - lo[0]) + (hi[1] - lo[1]) > STRATIFY_BEYOND;
+                if !by_time && self.occluded(cells, lo[2]) {
                     continue;
                 }
                 let key = key_base | (m as u64) << 1;
@@ -507,9 +520,7 @@ impl BucketSampler {
                     lens_factors,
                     nearest: lo[2],
                 };
-                // Moving far: each time stratum meets only where the
-                // micropolygon is during it.
-                if !times.is_empty() && (hi[0] - lo[0]) + (hi[1] - lo[1]) > STRATIFY_BEYOND {
+                if by_time {
                     self.sample_by_time(&motion, corners, key, grid);
                     continue;
                 }
@@ -588,17 +599,24 @@ impl BucketSampler {
         // with their box.
         let time_of = |s: usize| stratum_time(open, close, s, count);
         let near = self.near;
-        let mut ends = std::mem::take(&mut self.stratum_ends);
-        ends.clear();
-        ends.extend(motion.end_keys.iter().map(|&(a, b, f)| {
-            StratumEnd::new(std::array::from_fn(|c| lerp3(motion.corners[a][c], motion.corners[b][c], f)))
-        }));
         // The lens factor over the micropolygon's depths in the whole
         // shutter bounds it in every stratum.
         let [rx, ry] = lens.map_or([0.0; 2], |l| l.coc_of(motion.lens_factors));
-        for s in 0..count {
+        let (first, last) = match times {
+            [k0, k1] => self.strata_reaching(motion, [*k0, *k1], [rx, ry], open, close),
+            _ => Some((0, count - 1)),
+        }
+        .unwrap_or((1, 0));
+        let mut ends = std::mem::take(&mut self.stratum_ends);
+        ends.clear();
+        if first <= last {
+            ends.extend(motion.end_keys[first..=last + 1].iter().map(|&(a, b, f)| {
+                StratumEnd::new(std::array::from_fn(|c| lerp3(motion.corners[a][c], motion.corners[b][c], f)))
+            }));
+        }
+        for s in first..=last {
             let (t0, t1) = (time_of(s), time_of(s + 1));
-            let (e0, e1) = (&ends[s], &ends[s + 1]);
+            let (e0, e1) = (&ends[s - first], &ends[s + 1 - first]);
             let mut lo: [f32; 2] = std::array::from_fn(|c| e0.lo[c].min(e1.lo[c]));
             let mut hi: [f32; 2] = std::array::from_fn(|c| e0.hi[c].max(e1.hi[c]));
             let linear = !times.iter().any(|&kt| kt > t0 && kt < t1);
@@ -616,19 +634,44 @@ impl BucketSampler {
             }
             let (blo, bhi) = ([lo[0] - rx, lo[1] - ry], [hi[0] + rx, hi[1] + ry]);
             let Some((px0, py0, px1, py1)) = self.region.pixels_under(blo, bhi) else { continue };
+            // Nothing of the micropolygon in this stratum is nearer than
+            // this (less the rounding of the exact test's interpolation).
+            let mut z_near = e0.z_near.min(e1.z_near);
+            if !linear {
+                for (&kt, quad) in times.iter().zip(motion.corners) {
+                    if kt > t0 && kt < t1 {
+                        z_near = quad.iter().fold(z_near, |z, q| z.min(q[2]));
+                    }
+                }
+            }
+            let z_near = z_near - (1e-5 * z_near.abs() + 1e-30);
             // With no key inside the stratum the corners move linearly
             // from its start to its end: a cheap stand-in weeds out the
-            // samples it cannot cover before the exact test.
-            let sweep = if linear { Sweep::between(e0, e1, [t0, t1], motion, near) } else { None };
+            // samples it cannot cover before the exact test (set up when
+            // a sample first needs it).
+            let mut sweep: Option<Option<Sweep>> = None;
             for py in py0..=py1 {
                 let first = self.region.stratum_offset(s, px0, py);
                 let end = first + (px1 - px0) as usize + 1;
                 for start in (first..end).step_by(LANES) {
+                    let mut live = lanes_before(start, end);
+                    if !self.all_depths {
+                        live &= not_nearer(&self.opaque_z_by_time, start, z_near);
+                    }
+                    if live == 0 {
+                        continue;
+                    }
                     let samples = &self.region.in_stratum;
-                    let live = in_box(samples, start, end, [blo, bhi]);
-                    let covered = match &sweep {
+                    let sweep = sweep.get_or_insert_with(|| {
+                        linear.then(|| Sweep::between(e0, e1, [t0, t1], motion, near)).flatten()
+                    });
+                    // The stand-in lies within the box (but for rounding,
+                    // which its slack covers); the exact kernel needs it.
+                    let covered = match sweep {
                         Some(sweep) => sweep.may_cover(samples, start, live),
-                        None => motion.covering(samples, start, live),
+                        None => {
+                            motion.covering(samples, start, live & in_box(samples, start, end, [blo, bhi]))
+                        }
                     };
                     let index = |region: &SampleRegion, offset| region.sample_at_offset(offset);
                     self.sample_covered(covered, start, index, motion, corners, key, grid);
@@ -636,6 +679,69 @@ impl BucketSampler {
             }
         }
         self.stratum_ends = ends;
+    }
+
+    /// The time strata (first, last) in which a micropolygon moving
+    /// linearly between two keys (at times `keys`) can meet the region, or
+    /// `None`: its box at fraction u of the way is within [lo + min d·u,
+    /// hi + max d·u] (d its corners' motions), grown by the lens radii
+    /// `coc`, which bounds the u at which it reaches the region's box; the
+    /// strata whose times map to no such u need no look (their boxes miss
+    /// the region, as `pixels_under` would find).
+    fn strata_reaching(
+        &self,
+        motion: &Motion,
+        keys: [f32; 2],
+        coc: [f32; 2],
+        open: f32,
+        close: f32,
+    ) -> Option<(usize, usize)> {
+        let [a, b] = [&motion.corners[0], &motion.corners[1]];
+        let reach = self.region.reach();
+        let (mut u0, mut u1) = (0.0f32, 1.0f32);
+        for c in 0..2 {
+            let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+            let (mut dmin, mut dmax) = (f32::INFINITY, f32::NEG_INFINITY);
+            for k in 0..4 {
+                lo = lo.min(a[k][c]);
+                hi = hi.max(a[k][c]);
+                dmin = dmin.min(b[k][c] - a[k][c]);
+                dmax = dmax.max(b[k][c] - a[k][c]);
+            }
+            // A pixel of margin, far beyond rounding.
+            let (r0, r1) = (reach[c] - 1.0, reach[c + 2] + 1.0);
+            // hi + dmax·u + coc ≥ r0 and lo + dmin·u − coc ≤ r1.
+            for (d, rest, at_least) in [(dmax, r0 - coc[c] - hi, true), (dmin, r1 + coc[c] - lo, false)] {
+                // d·u ≥ rest (at_least) or d·u ≤ rest.
+                if d == 0.0 {
+                    if (at_least && rest > 0.0) || (!at_least && rest < 0.0) {
+                        return None;
+                    }
+                } else {
+                    let u = rest / d;
+                    if at_least == (d > 0.0) {
+                        u0 = u0.max(u);
+                    } else {
+                        u1 = u1.min(u);
+                    }
+                }
+            }
+        }
+        if !(u0.is_finite() && u1.is_finite()) {
+            return Some((0, self.region.strata() - 1));
+        }
+        if u0 > u1 {
+            return None;
+        }
+        // Back from fractions of the way to strata.
+        let count = self.region.strata();
+        let span = keys[1] - keys[0];
+        let fraction = |s: usize| ((stratum_time(open, close, s, count) - keys[0]) / span).clamp(0.0, 1.0);
+        const EPS: f32 = 1e-4;
+        let meets = |s: usize| fraction(s) <= u1 + EPS && fraction(s + 1) >= u0 - EPS;
+        let first = (0..count).find(|&s| meets(s))?;
+        let last = (first..count).rev().find(|&s| meets(s))?;
+        Some((first, last))
     }
 
     /// Tests the sample at `at` against micropolygon `p` (its corners
@@ -894,6 +1000,9 @@ impl BucketSampler {
         let matte = grid.matte;
         if oi[0] >= 1.0 && oi[1] >= 1.0 && oi[2] >= 1.0 {
             self.opaque_z[idx] = z;
+            if let Some(&offset) = self.region.stratum_of.get(idx) {
+                self.opaque_z_by_time[offset as usize] = z;
+            }
             self.opaque_key[idx] = key;
             self.opaque_rgba[idx] = if matte { [0.0; 4] } else { [ci[0], ci[1], ci[2], 1.0] };
             if a > 0 {
@@ -1118,21 +1227,24 @@ struct StratumEnd {
     lo: [f32; 2],
     hi: [f32; 2],
     size: f32,
+    /// The nearest of its depths.
+    z_near: f32,
 }
 
 impl StratumEnd {
     #[inline]
     fn new(quad: [[f32; 3]; 4]) -> StratumEnd {
         let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
-        let mut size = 0.0f32;
+        let (mut size, mut z_near) = (0.0f32, f32::INFINITY);
         for q in &quad {
             for c in 0..2 {
                 lo[c] = lo[c].min(q[c]);
                 hi[c] = hi[c].max(q[c]);
             }
             size = size.max(q[0].abs()).max(q[1].abs());
+            z_near = z_near.min(q[2]);
         }
-        StratumEnd { quad, lo, hi, size }
+        StratumEnd { quad, lo, hi, size, z_near }
     }
 }
 
@@ -1298,6 +1410,14 @@ fn convex_edges(quad: &[[f32; 3]; 4]) -> Option<[[f32; 4]; 4]> {
         return None;
     };
     Some(std::array::from_fn(|c| [quad[c][0], quad[c][1], d[c][0] * sign, d[c][1] * sign]))
+}
+
+/// The bits of the `LANES` opaque depths from `start` that are not nearer
+/// than `z` (what is at z or beyond may still show there).
+#[inline(always)]
+fn not_nearer(opaque_z: &[f32], start: usize, z: f32) -> u32 {
+    let oz = &opaque_z[start..start + LANES];
+    (0..LANES).fold(0, |bits, k| bits | ((oz[k] >= z) as u32) << k)
 }
 
 /// The bits of lanes `start..start + LANES` before `end`.

@@ -55,6 +55,8 @@ pub(crate) struct SampleRegion {
     /// by stratum, pixels row by row.
     shutter: Option<(f32, f32)>,
     by_time: Vec<u32>,
+    /// Its inverse: per sample, where it is in `by_time`.
+    pub(super) stratum_of: Vec<u32>,
     /// The same in `by_time`'s order: a time stratum's samples along a row
     /// of pixels lie side by side.
     pub(super) in_stratum: SampleLanes,
@@ -135,9 +137,11 @@ impl SampleRegion {
             lens: std::mem::take(&mut self.lens),
             shutter: None,
             by_time: std::mem::take(&mut self.by_time),
+            stratum_of: std::mem::take(&mut self.stratum_of),
             in_stratum: std::mem::take(&mut self.in_stratum),
         };
         self.by_time.clear();
+        self.stratum_of.clear();
         self.positions.clear();
         self.sub.clear();
         self.times.clear();
@@ -187,6 +191,7 @@ impl SampleRegion {
         if shutter.is_some() {
             self.times.resize(n, 0.0);
             self.by_time.resize(n, 0);
+            self.stratum_of.resize(n, 0);
         }
         self.shutter = shutter;
         let (pw, ph) = (self.gw / xs, self.gh / ys);
@@ -209,7 +214,9 @@ impl SampleRegion {
                         let i = self.index_of_cell(gx, gy);
                         self.times[i] = open + (close - open) * tau;
                         let pixel = (py - py0) * pw + (px - px0);
-                        self.by_time[stratum as usize * (pw * ph) as usize + pixel as usize] = i as u32;
+                        let offset = stratum as usize * (pw * ph) as usize + pixel as usize;
+                        self.by_time[offset] = i as u32;
+                        self.stratum_of[i] = offset as u32;
                     }
                 }
                 if lens {
@@ -278,6 +285,13 @@ impl SampleRegion {
         let (x0, x1) = Self::cells(lo[0], hi[0], 1, r.x0, r.x1 - r.x0);
         let (y0, y1) = Self::cells(lo[1], hi[1], 1, r.y0, r.y1 - r.y0);
         (x0 <= x1 && y0 <= y1).then_some((x0, y0, x1, y1))
+    }
+
+    /// The raster box beyond which a box meets none of the region's
+    /// samples (x0, y0, x1, y1).
+    #[inline]
+    pub(super) fn reach(&self) -> [f32; 4] {
+        self.reach
     }
 
     /// The pixels whose samples the region holds.
