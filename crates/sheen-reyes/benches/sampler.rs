@@ -2,20 +2,36 @@
 //! bucket at 4×4 samples under three layers of opaque half-pixel
 //! micropolygons, still and moving across the shutter, in micropolygons
 //! and samples per second on one thread. Timed in the thread's own CPU
-//! time (Linux's scheduler statistics; wall time elsewhere), so that other
+//! time (Linux's per-thread CPU clock; wall time elsewhere), so that other
 //! work on the machine's two cores does not count.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use sheen_reyes::bench::SamplerBench;
 use std::time::{Duration, Instant};
 
-/// The calling thread's CPU time: the first field of
-/// `/proc/thread-self/schedstat`, in nanoseconds.
+/// The calling thread's CPU time, from Linux's per-thread CPU clock (to
+/// the nanosecond: the scheduler's statistics move in ticks, coarser than
+/// a bucket); wall time elsewhere.
 fn thread_cpu(start: Instant) -> Duration {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse().ok()))
-        .map_or_else(|| start.elapsed(), Duration::from_nanos)
+    #[cfg(target_os = "linux")]
+    {
+        #[repr(C)]
+        struct Timespec {
+            sec: i64,
+            nsec: i64,
+        }
+        extern "C" {
+            fn clock_gettime(clock: i32, t: *mut Timespec) -> i32;
+        }
+        const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+        let mut t = Timespec { sec: 0, nsec: 0 };
+        // SAFETY: `t` is a valid timespec (two 64-bit fields on 64-bit
+        // Linux) for the call to fill.
+        if unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) } == 0 {
+            return Duration::new(t.sec as u64, t.nsec as u32);
+        }
+    }
+    start.elapsed()
 }
 
 fn sampler(c: &mut Criterion) {
