@@ -200,10 +200,13 @@ impl SampleRegion {
         }
         let mut perm = vec![0u32; count];
         let firsts = permutation_firsts(count);
+        // Each stratum's column and row within its pixel (no integer
+        // division per sample).
+        let column_row: Vec<(i32, i32)> = (0..count as i32).map(|k| (k % xs, k / xs)).collect();
         let (px0, py0) = (self.gx0.div_euclid(xs), self.gy0.div_euclid(ys));
         for py in py0..py0 + self.gh / ys {
             for px in px0..px0 + self.gw / xs {
-                let cells = |k: usize| ((px * xs + (k as i32 % xs)), (py * ys + (k as i32 / xs)));
+                let cells = |k: usize| (px * xs + column_row[k].0, py * ys + column_row[k].1);
                 if let Some((open, close)) = shutter {
                     permutation(&mut perm, rng::hash(px, py, 1, rng::TIME_SEED), &firsts);
                     let h = rng::hash(px, py, 2, rng::TIME_SEED);
@@ -224,7 +227,8 @@ impl SampleRegion {
                     let h = rng::hash(px, py, 2, rng::LENS_SEED);
                     for (k, &stratum) in perm.iter().enumerate() {
                         let (jx, jy) = rng::pair(h, k as u32);
-                        let (a, b) = ((stratum as i32 % xs) as f32, (stratum as i32 / xs) as f32);
+                        let (a, b) = column_row[stratum as usize];
+                        let (a, b) = (a as f32, b as f32);
                         let (gx, gy) = cells(k);
                         let i = self.index_of_cell(gx, gy);
                         self.lens[i] = concentric_disc((a + jx) / xs as f32, (b + jy) / ys as f32);
