@@ -152,8 +152,9 @@ fn depth_filters_pick_the_surfaces_they_name() {
         }
         assert_eq!(z.value(2, 2, 0), 1e38, "{filter}: nothing there");
     }
-    // One surface alone: midpoint is its own depth.
-    assert_eq!(stacked(&[(4.0, 1.0)], "midpoint", 1.0).value(20, 20, 0), 4.0);
+    // One surface alone: nothing to be midway to, so the depth of nothing
+    // (a midpoint shadow map never shadows a lone surface).
+    assert_eq!(stacked(&[(4.0, 1.0)], "midpoint", 1.0).value(20, 20, 0), 1e38);
 }
 
 /// The closed-form sphere pushed out along its normal by 0.5, with or

@@ -314,6 +314,46 @@ fn bias_removes_self_shadowing_acne() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `depthfilter "midpoint"` maps, lit with no bias at all: a floor alone
+/// under the light (tilted 30°, where a "min" map covers it in acne) has
+/// nothing to be midway to and is lit everywhere; under a sphere, the
+/// depth midway between the sphere's top and bottom still shadows the
+/// floor where the tangent cone meets it (radius 1.4434) and nowhere
+/// beyond.
+#[test]
+fn midpoint_maps_need_no_bias_and_still_cast_shadows() {
+    let dir = scratch("midpoint");
+    let midpoint = |rib: String| {
+        rib.replacen(
+            "Hider \"hidden\" \"jitter\" [0]",
+            "Hider \"hidden\" \"jitter\" [0] \"depthfilter\" \"midpoint\"",
+            1,
+        )
+    };
+    let tilted =
+        "AttributeBegin\nRotate 30 0 0 1\nPolygon \"P\" [-3 0 -3  3 0 -3  3 0 3  -3 0 3]\nAttributeEnd\n";
+    let frames = [("alone.tif", "\"shadowname\" [\"light.shd\"] \"bias\" [0]"), ("alone_lit.tif", "")];
+    assert_eq!(render(&dir, &midpoint(shadow_scene(tilted, &frames))), "");
+    let (alone, lit) = (floats(&dir, "alone.tif"), floats(&dir, "alone_lit.tif"));
+    for y in 40..160 {
+        for x in 40..160 {
+            assert_eq!(alone.get(x, y, 0), lit.get(x, y, 0), "self-shadowed at ({x}, {y})");
+        }
+    }
+    let ball = "AttributeBegin\nTranslate 0 3 0\nSphere 1 -1 1 360\nAttributeEnd
+Polygon \"P\" [-3 0 -3  3 0 -3  3 0 3  -3 0 3]\n";
+    let frames = [("ball.tif", "\"shadowname\" [\"light.shd\"] \"bias\" [0]"), ("ball_lit.tif", "")];
+    assert_eq!(render(&dir, &midpoint(shadow_scene(ball, &frames))), "");
+    let (shadowed, lit) = (floats(&dir, "ball.tif"), floats(&dir, "ball_lit.tif"));
+    // Along row 100 (z ≈ 0): inside the ring (x = 1.2) dark, beyond it
+    // (x = 1.8, 1.9) and at the floor's far corners lit as without a map.
+    assert!(shadowed.get(160, 100, 0) < 1e-3 * lit.get(160, 100, 0));
+    for (x, y) in [(190, 100), (10, 100), (190, 190), (10, 10), (100, 190)] {
+        assert_eq!(shadowed.get(x, y, 0), lit.get(x, y, 0), "at ({x}, {y})");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// PRMan's `shadowpoint` maps: a light at the origin, a floor at y = −3
 /// under a ball at (0, −1.5, 0) and a wall at x = 3 behind a ball at
 /// (1.5, 0, 0), with depth maps looking down −y (`sfny`) and along +x

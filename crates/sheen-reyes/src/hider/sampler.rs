@@ -19,8 +19,10 @@
 //! Depth (`depthfilter`): a sample's depth is that of its nearest surface
 //! whose opacity reaches `zthreshold` in every channel ("min"), of its
 //! farthest such surface ("max"), the mean of all of them ("average"), or
-//! the mean of the nearest two ("midpoint"; the nearest alone when there is
-//! one). A sample that sees none has depth +∞. Depth filters other than
+//! the mean of the nearest two ("midpoint"; with only one there is nothing
+//! to put between it and a shadow-map lookup, so the sample counts as
+//! seeing none, which never shadows it: docs/depth-maps.md). A sample that
+//! sees none has depth +∞. Depth filters other than
 //! "min" need surfaces hidden behind opaque ones, so they turn the opaque-z
 //! shortcut off.
 //!
@@ -1145,7 +1147,8 @@ impl BucketSampler {
             DepthFilter::Max => self.depth_far[idx],
             DepthFilter::Average => self.depth_sum[idx][0] / self.depth_sum[idx][1],
             DepthFilter::Midpoint if n1 < f32::INFINITY => 0.5 * (n0 + n1),
-            DepthFilter::Midpoint => n0,
+            // A lone surface: a midpoint map must never shadow it.
+            DepthFilter::Midpoint => f32::INFINITY,
         }
     }
 }
