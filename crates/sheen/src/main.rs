@@ -19,6 +19,7 @@ use sheen_diag::{Diagnostic, Reporter, SourceMap};
 use sheen_reyes::RenderSettings;
 use sheen_rsl::{CompileOptions, ShaderProgram};
 use sheen_scene::{FileShaderLoader, Frame, FrameSink, Scene, ShaderSource};
+use std::collections::HashSet;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -191,6 +192,15 @@ impl FrameSink for RenderSink<'_> {
         if self.stats {
             eprint!("{}", progress::stats_text(&output.stats));
         }
+        // What the frame's displays that write files write: a display
+        // that would have opened a window never writes over one of them.
+        let files: HashSet<String> = output
+            .images
+            .iter()
+            .filter(|i| !is_window(&i.display.driver))
+            .map(|i| i.display.name.clone())
+            .collect();
+        let mut written = HashSet::new();
         for image in output.images {
             let display = &image.display;
             let Some(format) = display::Format::for_driver(&display.driver) else {
@@ -204,14 +214,29 @@ impl FrameSink for RenderSink<'_> {
                 self.reporter.report(d);
                 continue;
             };
-            if matches!(display.driver.as_str(), "framebuffer" | "it") {
-                self.reporter.report(Diagnostic::note_only(format!(
-                    "no window can open here: the `{}` display is written to {}",
-                    display.driver, display.name
-                )));
+            let mut name = display.name.clone();
+            if is_window(&display.driver) {
+                match window_file(&name, &files, &written) {
+                    Some(png) => {
+                        self.reporter.report(Diagnostic::note_only(format!(
+                            "no window can open here: the `{}` display is written to {png}",
+                            display.driver
+                        )));
+                        name = png;
+                    }
+                    None => {
+                        self.reporter.report(Diagnostic::note_only(format!(
+                            "no window can open here: the `{}` display of {} is not written (another display \
+                             of the frame writes that file)",
+                            display.driver, display.name
+                        )));
+                        continue;
+                    }
+                }
             }
-            if let Err(e) = display::write(&image, format, Path::new(&display.name)) {
-                let mut d = Diagnostic::error(format!("cannot write the image {}: {e}", display.name));
+            written.insert(name.clone());
+            if let Err(e) = display::write(&image, format, Path::new(&name)) {
+                let mut d = Diagnostic::error(format!("cannot write the image {name}: {e}"));
                 if let Some(s) = display.source {
                     d = d.at(s);
                 }
@@ -219,6 +244,30 @@ impl FrameSink for RenderSink<'_> {
             }
         }
     }
+}
+
+/// Drivers that would open a window (there is none here: they write PNG).
+fn is_window(driver: &str) -> bool {
+    matches!(driver.to_ascii_lowercase().as_str(), "framebuffer" | "it")
+}
+
+/// The file a window display writes instead: its name if that says PNG,
+/// else the name with its extension made `.png` (or `.png` added), so long
+/// as no other display of the frame writes it; `None` when the frame's
+/// file displays already write the display's own name (the window would
+/// have shown the same picture).
+fn window_file(name: &str, files: &HashSet<String>, written: &HashSet<String>) -> Option<String> {
+    if files.contains(name) {
+        return None;
+    }
+    let path = Path::new(name);
+    let says_png = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let candidates = if says_png {
+        vec![name.to_string()]
+    } else {
+        vec![path.with_extension("png").to_string_lossy().into_owned(), format!("{name}.png")]
+    };
+    candidates.into_iter().find(|c| !files.contains(c) && !written.contains(c))
 }
 
 /// Frames are read and checked, not rendered.

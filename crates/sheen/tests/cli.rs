@@ -322,3 +322,37 @@ fn a_display_named_for_a_directory_or_nothing_says_so_and_writes_nothing() {
         assert_eq!(left, vec![std::ffi::OsString::from("s.rib")], "{name:?}");
     }
 }
+
+/// A `framebuffer` (or `it`) display has no window here. Beside a file
+/// display of the same name — Aqsis's examples all say `Display "x.tif"
+/// "file"` then `Display "+x.tif" "framebuffer"` — it writes nothing (the
+/// TIFF stays a TIFF); alone it writes a PNG named as one.
+#[test]
+fn a_window_display_never_writes_over_a_file_display() {
+    let dir = scratch("window");
+    let world = "Format 16 16 1\nWorldBegin\nTranslate 0 0 3\nSphere 1 -1 1 360\nWorldEnd\n";
+    std::fs::write(
+        dir.join("both.rib"),
+        format!("Display \"x.tif\" \"file\" \"rgba\"\nDisplay \"+x.tif\" \"framebuffer\" \"rgb\"\n{world}"),
+    )
+    .unwrap();
+    let o = sheen(&dir, &["render", "both.rib"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(stderr(&o), "");
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        "no window can open here: the `framebuffer` display of x.tif is not written (another display of the \
+         frame writes that file)\n"
+    );
+    assert_eq!(&std::fs::read(dir.join("x.tif")).unwrap()[..2], b"II", "x.tif is a TIFF");
+    std::fs::write(dir.join("alone.rib"), format!("Display \"y.tif\" \"it\" \"rgb\"\n{world}")).unwrap();
+    let o = sheen(&dir, &["render", "alone.rib"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        "no window can open here: the `it` display is written to y.png\n"
+    );
+    assert_eq!(&std::fs::read(dir.join("y.png")).unwrap()[1..4], b"PNG");
+    assert!(!dir.join("y.tif").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
