@@ -196,6 +196,7 @@ mod tests {
         let options = Options { xres, yres, ..Options::default() };
         let cam = sheen_scene::Camera {
             world_to_camera: Matrix::IDENTITY,
+            motion: Vec::new(),
             projection,
             pre_projection: Matrix::IDENTITY,
         };

@@ -29,7 +29,7 @@ use crate::{PixelData, RenderSettings, RenderStats};
 use rayon::prelude::*;
 use sheen_diag::{Diagnostic, Reporter};
 use sheen_math::{Matrix, Vec3};
-use sheen_scene::{Frame, Primitive};
+use sheen_scene::{matrix_at_time, Frame, Primitive};
 use sheen_shade::{
     Global, Grid, NonFiniteTally, RayContext, RayDepth, ShaderBinding, ShadingContext, ShadingEnv,
 };
@@ -278,14 +278,24 @@ fn movement(object: &Object, frame: &Frame) -> Movement {
         return Movement::Still;
     }
     let keys = &p.transform_keys;
-    if keys.len() < 2 {
+    let camera = &frame.camera.motion;
+    if keys.len() < 2 && camera.len() < 2 {
         return Movement::Still;
     }
-    let w = frame.camera.world_to_camera;
-    let Some(from_first) = (keys[0].1 * w).inverse() else { return Movement::Still };
-    let mut out: Vec<(f32, Matrix)> = keys.iter().map(|(t, m)| (*t, from_first * (*m * w))).collect();
+    // Object→camera at each key of either the object's motion or the
+    // camera's (each between its own keys linearly, beyond them its end
+    // keys), taken from where it is diced: at the first of those times.
+    let mut times: Vec<f32> = keys.iter().chain(camera).map(|(t, _)| *t).collect();
+    times.sort_by(f32::total_cmp);
+    times.dedup();
+    // A key's own matrix at its time (not one interpolated to it).
+    let key_at = |keys: &[(f32, Matrix)], t: f32, still: Matrix| {
+        keys.iter().find(|k| k.0 == t).map_or_else(|| matrix_at_time(keys, t).unwrap_or(still), |k| k.1)
+    };
+    let at = |t: f32| key_at(keys, t, p.object_to_world) * key_at(camera, t, frame.camera.world_to_camera);
+    let Some(from_first) = at(times[0]).inverse() else { return Movement::Still };
+    let mut out: Vec<(f32, Matrix)> = times.iter().map(|&t| (t, from_first * at(t))).collect();
     out[0].1 = Matrix::IDENTITY;
-    out.sort_by(|a, b| a.0.total_cmp(&b.0));
     if out.iter().any(|(t, m)| !(t.is_finite() && m.is_finite())) {
         return Movement::Still;
     }

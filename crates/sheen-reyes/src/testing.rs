@@ -44,7 +44,12 @@ pub fn frame(
     Frame {
         number: None,
         options,
-        camera: Camera { world_to_camera: Matrix::IDENTITY, projection, pre_projection: Matrix::IDENTITY },
+        camera: Camera {
+            world_to_camera: Matrix::IDENTITY,
+            motion: Vec::new(),
+            projection,
+            pre_projection: Matrix::IDENTITY,
+        },
         lights,
         primitives,
         coordinate_systems: vec![],
@@ -130,6 +135,7 @@ pub fn orthographic_camera(size: u32, window: [f32; 4]) -> crate::camera::Camera
     let options = Options { xres: size, yres: size, screen_window: Some(window), ..Options::default() };
     let camera = Camera {
         world_to_camera: Matrix::IDENTITY,
+        motion: Vec::new(),
         projection: Projection::Orthographic,
         pre_projection: Matrix::IDENTITY,
     };

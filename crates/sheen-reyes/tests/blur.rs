@@ -91,6 +91,48 @@ fn a_sphere_moving_across_the_shutter_leaves_the_analytic_smear() {
     assert!((alpha(&image, 40, 20) - 2.0 / 3.0).abs() < 0.1);
 }
 
+/// The same smear made by the camera instead: the sphere stays at the
+/// origin at depth 10 and the camera's world→camera transformation moves
+/// it from x = −1.5 at time 0 to +1.5 at 1 (a motion block before
+/// `WorldBegin`); moving both the camera and the sphere by half each
+/// makes it again.
+#[test]
+fn a_moving_camera_smears_what_it_sees_as_a_moving_object_does() {
+    let still = Matrix::translate(Vec3::new(0.0, 0.0, 10.0));
+    let camera_keys = |x: f32| {
+        vec![
+            (0.0, Matrix::translate(Vec3::new(-x, 0.0, 0.0))),
+            (1.0, Matrix::translate(Vec3::new(x, 0.0, 0.0))),
+        ]
+    };
+    let mut by_camera = moving_sphere((0.0, 1.0));
+    by_camera.primitives[0].transform_keys.clear();
+    by_camera.primitives[0].object_to_world = still;
+    by_camera.camera.motion = camera_keys(1.5);
+    by_camera.camera.world_to_camera = by_camera.camera.motion[0].1;
+    let mut both = moving_sphere((0.0, 1.0));
+    let (start, end) =
+        (Matrix::translate(Vec3::new(-0.75, 0.0, 10.0)), Matrix::translate(Vec3::new(0.75, 0.0, 10.0)));
+    both.primitives[0].object_to_world = start;
+    both.primitives[0].transform_keys = vec![(0.0, start), (1.0, end)];
+    both.camera.motion = camera_keys(0.75);
+    both.camera.world_to_camera = both.camera.motion[0].1;
+    for (name, frame) in [("camera", by_camera), ("camera and object", both)] {
+        let image = run(&frame, 2);
+        let (mut err, mut n) = (0.0, 0);
+        for py in 0..40 {
+            for px in 0..80 {
+                let (x, y) = ((px as f64 + 0.5) / 10.0 - 4.0, 2.0 - (py as f64 + 0.5) / 10.0);
+                err += (alpha(&image, px, py) - smear(x, y)).abs();
+                n += 1;
+            }
+        }
+        eprintln!("{name}: smear MAE {:.4}", err / n as f64);
+        assert!(err / (n as f64) < 0.01, "{name}: {}", err / n as f64);
+        assert!((alpha(&image, 40, 20) - 2.0 / 3.0).abs() < 0.1, "{name}");
+    }
+}
+
 #[test]
 fn a_closed_shutter_renders_the_sphere_where_it_is_then() {
     // Shutter 0.5 0.5: the sphere sits at x = 0, sharp.

@@ -39,8 +39,11 @@ pub enum Projection {
 
 #[derive(Clone, Debug)]
 pub struct Camera {
-    /// The CTM at `WorldBegin`.
+    /// The CTM at `WorldBegin` (its first key when it moves).
     pub world_to_camera: Matrix,
+    /// When a motion block placed the camera: the world→camera matrix at
+    /// each key's time (ascending); empty for a camera that stays put.
+    pub motion: Vec<(f32, Matrix)>,
     pub projection: Projection,
     /// The CTM when `Projection` was called, folded into camera→screen:
     /// camera→screen = `pre_projection * projection matrix`.

@@ -455,7 +455,9 @@ impl Scene<'_> {
             return false;
         }
         // Blur can carry geometry anywhere on the image.
-        let blurred = o.depth_of_field.is_some() || !self.state.ctm_keys.is_empty();
+        let blurred = o.depth_of_field.is_some()
+            || !self.state.ctm_keys.is_empty()
+            || !w.frame.camera.motion.is_empty();
         let Some([x0, y0, x1, y1]) = rect.filter(|_| !blurred) else { return true };
         let [cx0, cx1, cy0, cy1] = o.crop_window;
         let (mx, my) = (0.5 * o.filter.xwidth + 1.0, 0.5 * o.filter.ywidth + 1.0);

@@ -25,6 +25,8 @@ impl Scene<'_> {
         self.begin(BlockKind::World, at.request);
         self.outside_world = false;
         let world_to_camera = self.state.ctm;
+        let mut camera_motion = self.state.ctm_keys.clone();
+        camera_motion.sort_by(|a, b| a.0.total_cmp(&b.0));
         let camera_to_world = world_to_camera.inverse().unwrap_or_else(|| {
             self.error(
                 "the camera transformation at `WorldBegin` cannot be inverted; using the identity",
@@ -60,6 +62,7 @@ impl Scene<'_> {
                 options: o.options.clone(),
                 camera: Camera {
                     world_to_camera,
+                    motion: camera_motion,
                     projection: o.projection.clone(),
                     pre_projection: o.pre_projection,
                 },

@@ -19,6 +19,22 @@ fn errors_and_warnings(diags: &str) -> Vec<&str> {
     diags.lines().filter(|l| l.starts_with("error") || l.starts_with("warning")).collect()
 }
 
+/// A motion block in the camera transformation (before `WorldBegin`)
+/// moves the camera: the frame keeps world→camera at each key, its first
+/// as the camera's placement; the world's own transformations start afresh.
+#[test]
+fn a_motion_block_before_the_world_moves_the_camera() {
+    let f = frame(
+        "Translate 0 0 5 MotionBegin [0 1] Translate -1 0 0 Translate 1 0 0 MotionEnd\n\
+         WorldBegin Sphere 1 -1 1 360 WorldEnd",
+    );
+    let keys: Vec<(f32, Vec3)> = f.camera.motion.iter().map(|(t, m)| (*t, origin(m))).collect();
+    assert_eq!(keys, [(0.0, Vec3::new(-1.0, 0.0, 5.0)), (1.0, Vec3::new(1.0, 0.0, 5.0))]);
+    assert_eq!(f.camera.world_to_camera, f.camera.motion[0].1);
+    assert!(f.primitives[0].transform_keys.is_empty());
+    assert!(frame("Translate 0 0 5 WorldBegin Sphere 1 -1 1 360 WorldEnd").camera.motion.is_empty());
+}
+
 #[test]
 fn moving_transforms_combine_with_the_ones_around_them() {
     let f = frame(
