@@ -403,10 +403,18 @@ pub(crate) fn deforming_surfaces(
     let first = object.surfaces(problems)?;
     let p = object.primitive;
     let mut keys: Vec<Vec<Box<dyn Surface>>> = vec![];
+    // A moving camera: each key's shape where the camera sees it then (as
+    // if the world moved the other way).
+    let camera = &frame.camera.motion;
+    let world_still = frame.camera.world_to_camera.inverse().filter(|_| camera.len() >= 2);
     for (time, geometry) in &p.deformation_keys[1..] {
+        let mut object_to_world = p.object_to_world_at(*time);
+        if let (Some(still), Some(w)) = (world_still, matrix_at_time(camera, *time)) {
+            object_to_world = object_to_world * w * still;
+        }
         let at_key = Primitive {
             geometry: geometry.clone(),
-            object_to_world: p.object_to_world_at(*time),
+            object_to_world,
             transform_keys: vec![],
             deformation_keys: vec![],
             ..p.clone()

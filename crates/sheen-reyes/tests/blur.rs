@@ -237,6 +237,13 @@ fn a_deforming_square_smears_like_its_keys() {
     for p in [p, q] {
         check_square_smear(run(&frame(options.clone(), Projection::Orthographic, vec![p], vec![]), 2));
     }
+    // And half by deformation, half by the camera moving the other way.
+    let mut r = primitive(square(-2.0), Attributes::default(), Matrix::IDENTITY);
+    r.deformation_keys = vec![(0.0, square(-2.0)), (1.0, square(-1.0))];
+    let mut moving_camera = frame(options, Projection::Orthographic, vec![r], vec![]);
+    moving_camera.camera.motion =
+        vec![(0.0, Matrix::IDENTITY), (1.0, Matrix::translate(Vec3::new(1.0, 0.0, 0.0)))];
+    check_square_smear(run(&moving_camera, 2));
 }
 
 fn check_square_smear(image: RenderedImage) {
