@@ -108,6 +108,7 @@ fn layer_grid(layer: usize, shift: Option<[f32; 2]>) -> ShadedGrid {
         aov: vec![],
         skip: vec![false; n * n],
         matte: false,
+        dissolve: None,
         smooth: true,
         bound: [-reach, -reach, BUCKET as f32 + reach, BUCKET as f32 + reach],
         zmin: 0.9 + layer as f32,

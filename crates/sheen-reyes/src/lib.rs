@@ -57,6 +57,7 @@
 #[doc(hidden)]
 pub mod bench;
 pub mod camera;
+mod detail;
 mod dice;
 mod hider;
 mod imaging;

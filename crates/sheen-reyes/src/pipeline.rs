@@ -49,7 +49,7 @@ pub(crate) fn render_outputs(
     stats: &mut RenderStats,
 ) -> Vec<PixelData> {
     let start = Instant::now();
-    let objects = objects(frame, reporter);
+    let objects = objects(frame, setup, reporter);
     let motion: Vec<Movement> = objects.iter().map(|o| movement(o, frame)).collect();
     let reaches: Vec<Arc<Reach>> =
         objects.iter().zip(&motion).map(|(o, m)| Arc::new(reach(o, m, frame, setup, reporter))).collect();
@@ -224,13 +224,20 @@ fn add_time(counter: &AtomicU64, since: Instant) {
 
 /// The frame's primitives with their shading rates checked; a bad rate is
 /// reported once per attribute set.
-fn objects<'f>(frame: &'f Frame, reporter: &dyn Reporter) -> Vec<Object<'f>> {
+fn objects<'f>(frame: &'f Frame, setup: &FrameSetup, reporter: &dyn Reporter) -> Vec<Object<'f>> {
     let mut warned = HashSet::new();
     let mut warned_rays = HashSet::new();
     frame
         .primitives
         .iter()
-        .map(|p| {
+        .filter_map(|p| {
+            // Level of detail: a representation out of its range is not
+            // part of the frame at all (nor of what rays see).
+            let dissolve = match crate::detail::level(p, frame, &setup.camera) {
+                Some(None) => return None,
+                Some(dissolve) => dissolve,
+                None => None,
+            };
             let rate = match setup::shading_rate(p.attributes.shading_rate) {
                 Ok(rate) => rate,
                 Err((rate, message)) => {
@@ -244,13 +251,14 @@ fn objects<'f>(frame: &'f Frame, reporter: &dyn Reporter) -> Vec<Object<'f>> {
                     rate
                 }
             };
-            let object = Object::new(p, frame, rate);
+            let mut object = Object::new(p, frame, rate);
+            object.dissolve = dissolve;
             if !object.ray_problems.is_empty() && warned_rays.insert(Arc::as_ptr(&p.attributes)) {
                 for problem in &object.ray_problems {
                     reporter.report(object.warning(problem));
                 }
             }
-            object
+            Some(object)
         })
         .collect()
 }
@@ -783,6 +791,7 @@ impl Shader<'_> {
             aov_floats: self.outputs.aov_floats,
             keep_transparent: self.setup.samples.z_threshold == [0.0; 3],
             trim: object.trim(),
+            dissolve: object.dissolve,
         };
         let grid = ShadedGrid::bust(grid, context, &bust, a, away.as_deref(), id);
         Shaded { grid, points, culled: false }

@@ -9,6 +9,8 @@ pub(crate) const DITHER_SEED: u32 = 0x5eed_0002;
 /// Seeds of the samples' times in the shutter and points on the lens.
 pub(crate) const TIME_SEED: u32 = 0x5eed_0003;
 pub(crate) const LENS_SEED: u32 = 0x5eed_0004;
+/// Per-sample values for dissolving level-of-detail representations.
+pub(crate) const DISSOLVE_SEED: u32 = 0x5eed_0005;
 
 /// The finalizer of MurmurHash3: every input bit flips each output bit with
 /// probability about ½.

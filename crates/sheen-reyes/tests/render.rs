@@ -541,3 +541,58 @@ fn a_sphere_far_larger_than_the_screen_ends_with_a_warning() {
         "{messages:?}"
     );
 }
+
+/// Level of detail: three representations of one square (red, green,
+/// blue), each with the same `Detail` box and its own `DetailRange`. Seen
+/// orthographically at 10 pixels a unit, the 2×2 box covers 400 pixels;
+/// `RelativeDetail` scales that. Blue is for details under 100 (giving way
+/// to green up to 200), green to 400 (giving way to red up to 800), red
+/// beyond; in a transition the two dissolve, half and half at its middle,
+/// covering every sample once between them.
+#[test]
+fn detail_ranges_pick_the_representation_and_dissolve_between_them() {
+    let square = || flat(&[[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]], 5.0);
+    let representation = |color: Color, range: [f32; 4]| Attributes {
+        detail: Some([-1.0, 1.0, -1.0, 1.0, 4.0, 6.0]),
+        detail_range: range,
+        ..coloured(color, Color::new(1.0, 1.0, 1.0))
+    };
+    let frame_at = |relative: f32| {
+        let mut f = polygon_frame(vec![
+            (square(), representation(Color::new(0.0, 0.0, 1.0), [0.0, 0.0, 100.0, 200.0])),
+            (square(), representation(Color::new(0.0, 1.0, 0.0), [100.0, 200.0, 400.0, 800.0])),
+            (
+                square(),
+                representation(Color::new(1.0, 0.0, 0.0), [400.0, 800.0, f32::INFINITY, f32::INFINITY]),
+            ),
+        ]);
+        f.options.relative_detail = relative;
+        f
+    };
+    // The mean colour over the square's middle 16×16 pixels.
+    let mean = |relative: f32| -> [f64; 4] {
+        let (image, diags) = run(&frame_at(relative));
+        assert!(diags.is_empty(), "{:?}", messages(&diags));
+        let mut sum = [0.0f64; 4];
+        for y in 12..28 {
+            for x in 12..28 {
+                for (c, s) in sum.iter_mut().enumerate() {
+                    *s += image.value(x, y, c as u32) as f64 / 256.0;
+                }
+            }
+        }
+        sum
+    };
+    let full = mean(4.0); // detail 1600: red alone.
+    assert!(full[0] > 0.1 && full[1] == 0.0 && full[2] == 0.0, "{full:?}");
+    let green = mean(0.5); // 200..400: green alone.
+    assert!(green[1] > 0.1 && green[0] == 0.0 && green[2] == 0.0, "{green:?}");
+    let blue = mean(0.125); // 50: blue alone.
+    assert!(blue[2] > 0.1 && blue[0] == 0.0 && blue[1] == 0.0, "{blue:?}");
+    // 600: halfway from green to red, every sample one or the other.
+    let both = mean(1.5);
+    assert_eq!(both[2], 0.0);
+    assert!((both[0] / full[0] - 0.5).abs() < 0.06, "{both:?}");
+    assert!(((both[0] + both[1]) / full[0] - 1.0).abs() < 1e-3, "{both:?}");
+    assert!((both[3] - 1.0).abs() < 1e-6, "{both:?}");
+}

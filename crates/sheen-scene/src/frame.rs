@@ -339,6 +339,9 @@ pub struct Attributes {
     /// maxvisible) and the `Detail` bound it is compared with.
     pub detail_range: [f32; 4],
     pub detail: Option<[f32; 6]>,
+    /// The object→world transformation when `Detail` was given (its bound
+    /// is in that object space).
+    pub detail_to_world: Matrix,
     /// Every `Attribute "name" "param" value` not interpreted above, as
     /// "name:param", for the shading function `attribute()`.
     pub user: Vec<(String, ParamValue)>,
@@ -369,6 +372,7 @@ impl Default for Attributes {
             bound: None,
             detail_range: [0.0, 0.0, f32::INFINITY, f32::INFINITY],
             detail: None,
+            detail_to_world: Matrix::IDENTITY,
             user: vec![],
         }
     }

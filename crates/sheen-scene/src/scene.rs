@@ -877,7 +877,10 @@ impl Ri for Scene<'_> {
 
     fn detail(&mut self, bound: [f32; 6], at: Loc) {
         if self.attribute_sample("Detail", at) && self.box_value("Detail", bound, at) {
-            self.attrs().detail = Some(bound);
+            let ctm = self.state.ctm;
+            let a = self.attrs();
+            a.detail = Some(bound);
+            a.detail_to_world = ctm;
         }
     }
 

@@ -5,6 +5,7 @@
 //! it, never copied per micropolygon.
 
 use crate::camera::Camera;
+use crate::detail::Dissolve;
 use crate::hider::blur::{bracket, Lens};
 use crate::output::{Aov, AovSource};
 use crate::primitives::trim::{TrimRegion, Trimmed};
@@ -29,6 +30,8 @@ pub(crate) struct ShadedGrid {
     /// not projectable.
     pub skip: Vec<bool>,
     pub matte: bool,
+    /// Level of detail: the samples that show it, when not all.
+    pub dissolve: Option<Dissolve>,
     pub smooth: bool,
     /// Raster box (x0, y0, x1, y1) of the live micropolygons, over the
     /// shutter and the lens.
@@ -90,6 +93,8 @@ pub(crate) struct Bust<'a> {
     pub keep_transparent: bool,
     /// Trim curves cutting the grid, in its u, v.
     pub trim: Option<&'a Arc<TrimRegion>>,
+    /// Level of detail: the samples that show the grid, when not all.
+    pub dissolve: Option<Dissolve>,
 }
 
 impl ShadedGrid {
@@ -232,6 +237,7 @@ impl ShadedGrid {
             aov,
             skip,
             matte: attributes.matte,
+            dissolve: b.dissolve,
             smooth,
             bound,
             zmin,

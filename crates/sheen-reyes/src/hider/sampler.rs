@@ -998,6 +998,9 @@ impl BucketSampler {
         grid: &ShadedGrid,
         aov: AovAt,
     ) {
+        if grid.dissolve.is_some_and(|d| !d.shows(self.region.dissolve_value(idx))) {
+            return;
+        }
         let a = self.outputs.aov_floats;
         let matte = grid.matte;
         if oi[0] >= 1.0 && oi[1] >= 1.0 && oi[2] >= 1.0 {
@@ -1605,6 +1608,7 @@ mod tests {
             aov: vec![],
             skip: vec![false; n * n],
             matte: false,
+            dissolve: None,
             smooth: false,
             bound: [-100.0, -100.0, 100.0, 100.0],
             zmin: 1.0,

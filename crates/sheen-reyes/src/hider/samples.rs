@@ -291,6 +291,14 @@ impl SampleRegion {
         (x0 <= x1 && y0 <= y1).then_some((x0, y0, x1, y1))
     }
 
+    /// Sample `idx`'s value in [0, 1) for dissolving level-of-detail
+    /// representations into each other: a function of its cell alone.
+    pub(super) fn dissolve_value(&self, idx: usize) -> f32 {
+        let (gx, gy) =
+            (self.gx0 + (idx % self.gw as usize) as i32, self.gy0 + (idx / self.gw as usize) as i32);
+        rng::unit(rng::hash(gx, gy, 0, rng::DISSOLVE_SEED))
+    }
+
     /// The raster box beyond which a box meets none of the region's
     /// samples (x0, y0, x1, y1).
     #[inline]

@@ -3,6 +3,7 @@
 //! surfaces it starts as, and the trim curves that cut them (a NURBS
 //! surface's, found with its surfaces).
 
+use crate::detail::Dissolve;
 use crate::dice::scale::Scale;
 use crate::dice::surface::Surface;
 use crate::dice::vars::Spaces;
@@ -40,6 +41,9 @@ pub(crate) struct Object<'f> {
     pub ray_problems: Vec<String>,
     /// Set by [`Object::surfaces`].
     trim: OnceLock<Option<Arc<TrimRegion>>>,
+    /// A level-of-detail representation in its transition: the samples
+    /// that show it.
+    pub dissolve: Option<Dissolve>,
 }
 
 fn binding(instance: &ShaderInstance) -> ShaderBinding<'_> {
@@ -82,6 +86,7 @@ impl<'f> Object<'f> {
             rays,
             ray_problems,
             trim: OnceLock::new(),
+            dissolve: None,
         }
     }
 
