@@ -7,6 +7,8 @@
 # A fifth scene, `textured`, is `displaced` with its noise surface replaced
 # by `paintedplastic` reading a 1024×1024 mip-mapped texture (made once with
 # `sheen txmake` before the timing): the cost of texture lookups in a frame.
+# `blur_still` is `blur` without motion or lens (the ratio of the two is
+# what blur and depth of field cost).
 # The ray-traced scenes (`occlusion`, `mirror`) also get one `--stats` run,
 # whose rays and rays per second of tracing CPU time (one core's rate)
 # are printed after the table.
@@ -45,8 +47,18 @@ PY
 "$sheen" txmake "$scenes/grid.png" "$scenes/grid.tx" > /dev/null
 sed -e 's/Surface "marbleprobe"/Surface "paintedplastic" "texturename" "grid.tx"/' \
     -e 's/displaced\.tif/textured.tif/' "$scenes/displaced.rib" > "$scenes/textured.rib"
+# `blur_still`: the `blur` frame still and sharp (no Shutter, no
+# DepthOfField, each sphere where it is at shutter open), what blur and
+# depth of field are measured against.
+python3 - "$scenes/blur.rib" "$scenes/blur_still.rib" <<'PY'
+import re, sys
+rib = open(sys.argv[1]).read()
+rib = re.sub(r"^(Shutter|DepthOfField) .*\n", "", rib, flags=re.M)
+rib = re.sub(r"MotionBegin \[[^]]*\]\n(.*\n)(.*\n)*?MotionEnd\n", r"\1", rib)
+open(sys.argv[2], "w").write(rib.replace("blur.tif", "blur_still.tif"))
+PY
 printf '%-10s %10s %10s %10s   %s\n' scene "median s" "cpu s" "peak MB" "runs (s)"
-for scene in spheres mesh hair displaced textured blur occlusion mirror; do
+for scene in spheres mesh hair displaced textured blur blur_still occlusion mirror; do
     times=()
     cpus=()
     peak=0
