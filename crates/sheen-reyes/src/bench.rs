@@ -1,12 +1,17 @@
-//! The hider's sampler on synthetic grids, for the criterion benchmark
-//! `benches/sampler.rs` (not an API): buckets of 32×32 pixels at 4×4
-//! samples, each covered by three layers of opaque, smoothly shaded
-//! micropolygons of about half a pixel — what the `spheres` scene gives the
-//! sampler — still, or moving forty pixels across the shutter.
+//! The hider's stages alone, for the criterion benchmarks (not an API).
+//! The sampler (`benches/sampler.rs`) on synthetic grids: buckets of 32×32
+//! pixels at 4×4 samples, each covered by three layers of opaque, smoothly
+//! shaded micropolygons of about half a pixel — what the `spheres` scene
+//! gives the sampler — still, or moving forty pixels across the shutter.
+//! The pixel filter (`benches/filter.rs`) on one bucket's samples.
 
 use crate::camera::PixelRect;
+use crate::hider::filter::{Filter, Reconstruction, Samples};
 use crate::hider::grid::{Motion, ShadedGrid};
 use crate::hider::sampler::{BucketSampler, DepthFilter, SampleOutputs, SampleSettings};
+use crate::hider::samples::SampleRegion;
+use crate::rng;
+use sheen_scene::FilterKind;
 
 /// Pixels across a bucket.
 const BUCKET: i32 = 32;
@@ -114,5 +119,67 @@ fn layer_grid(layer: usize, shift: Option<[f32; 2]>) -> ShadedGrid {
         key: layer as u32,
         motion,
         trim: None,
+    }
+}
+
+/// One bucket's resolved samples filtered into its pixels again and again,
+/// for the criterion benchmark `benches/filter.rs`: a `size × size` bucket
+/// of hashed colours (and `stride` floats of output variables a sample),
+/// its samples over the bucket grown by the filter's reach as the renderer
+/// hands them over.
+pub struct FilterBench {
+    filter: Filter,
+    bucket: PixelRect,
+    region: SampleRegion,
+    rgba: Vec<[f32; 4]>,
+    extra: Vec<f32>,
+    stride: usize,
+    reconstruction: Reconstruction,
+    out: Vec<[f32; 4]>,
+    extra_out: Vec<f32>,
+}
+
+impl FilterBench {
+    /// `kind` `width` pixels wide, `samples` jittered samples a pixel
+    /// along x and y.
+    pub fn new(kind: FilterKind, width: f32, samples: (u32, u32), size: i32, stride: usize) -> FilterBench {
+        let filter = Filter { kind, xwidth: width, ywidth: width };
+        let bucket = PixelRect { x0: 64, y0: 32, x1: 64 + size, y1: 32 + size };
+        let (px, py) = filter.padding();
+        let mut region = SampleRegion::default();
+        region.reset(bucket.padded(px, py), samples.0, samples.1, true);
+        let value = |i: usize, c: usize| rng::unit(rng::hash(i as i32, c as i32, 7, 11));
+        let rgba = (0..region.len()).map(|i| std::array::from_fn(|c| value(i, c))).collect();
+        let extra = (0..region.len() * stride).map(|k| value(k / stride, 4 + k % stride)).collect();
+        FilterBench {
+            filter,
+            bucket,
+            region,
+            rgba,
+            extra,
+            stride,
+            reconstruction: Reconstruction::default(),
+            out: vec![],
+            extra_out: vec![],
+        }
+    }
+
+    /// Pixels filtered by one [`FilterBench::run`].
+    pub fn pixels(&self) -> usize {
+        self.bucket.width() as usize * self.bucket.height() as usize
+    }
+
+    /// Filters the bucket. Returns the first pixel's red (so that nothing
+    /// is optimised away).
+    pub fn run(&mut self) -> f32 {
+        let samples =
+            Samples { region: &self.region, rgba: &self.rgba, extra: &self.extra, stride: self.stride };
+        self.reconstruction.run(&self.filter, self.bucket, &samples, &mut self.out, &mut self.extra_out);
+        self.out[0][0]
+    }
+
+    /// The filtered pixels and output variables of the last run.
+    pub fn output(&self) -> (&[[f32; 4]], &[f32]) {
+        (&self.out, &self.extra_out)
     }
 }
