@@ -3,7 +3,7 @@
 
 use crate::camera::PixelRect;
 use crate::floor;
-use crate::hider::samples::{SampleRegion, LATTICE};
+use crate::hider::samples::{step_taken, SampleRegion, LATTICE};
 use sheen_scene::FilterKind;
 
 /// A pixel filter with its total support in pixels.
@@ -214,6 +214,10 @@ pub(crate) struct Reconstruction {
     /// The lattice tables of the filter and samples a pixel they were
     /// made for.
     lattice: Option<((Filter, i32, i32), LatticeTable, LatticeTable)>,
+    /// The same trimmed to the pixels that the positions samples actually
+    /// take reach (jittered samples never sit where a wider reach begins),
+    /// for [`splat_rows`], with whether the samples were jittered.
+    trimmed: Option<((Filter, i32, i32, bool), LatticeTable, LatticeTable)>,
     /// The tables of the filter they were made for.
     tables: Option<(Filter, AxisTable, AxisTable)>,
 }
@@ -267,15 +271,38 @@ impl Reconstruction {
                 (LatticeTable::new(filter, filter.xwidth, xs), LatticeTable::new(filter, filter.ywidth, ys));
             self.lattice = Some(((*filter, xs, ys), tx, ty));
         }
+        let jitter = region.jittered();
+        if filter.separable()
+            && stride == 0
+            && self.trimmed.as_ref().is_none_or(|(key, _, _)| *key != (*filter, xs, ys, jitter))
+        {
+            let (tx, ty) = (
+                LatticeTable::trimmed(filter, filter.xwidth, xs, jitter),
+                LatticeTable::trimmed(filter, filter.ywidth, ys, jitter),
+            );
+            self.trimmed = Some(((*filter, xs, ys, jitter), tx, ty));
+        }
         let taps = match &self.lattice {
             Some((_, tx, ty)) if filter.separable() && stride == 0 && tx.taps == ty.taps => tx.taps,
             _ => 0,
         };
-        match taps {
-            1 => splat_lattice::<1>(self, bucket, samples),
-            2 => splat_lattice::<2>(self, bucket, samples),
-            3 => splat_lattice::<3>(self, bucket, samples),
-            4 => splat_lattice::<4>(self, bucket, samples),
+        // The trimmed tables leave out only factors of exactly 0, which add
+        // nothing to a sum of finite values (a sum that starts at +0 never
+        // becomes −0, so ±0 leaves it as it is); an infinite or NaN sample
+        // times 0 is NaN, so such buckets keep every factor.
+        let trimmed = match &self.trimmed {
+            Some((_, tx, ty)) if taps > 0 && tx.taps == ty.taps && all_finite(samples.rgba) => tx.taps,
+            _ => 0,
+        };
+        match (trimmed, taps) {
+            (1, _) => splat_rows::<1, 2>(self, bucket, samples),
+            (2, _) => splat_rows::<2, 3>(self, bucket, samples),
+            (3, _) => splat_rows::<3, 4>(self, bucket, samples),
+            (4, _) => splat_rows::<4, 5>(self, bucket, samples),
+            (_, 1) => splat_lattice::<1>(self, bucket, samples),
+            (_, 2) => splat_lattice::<2>(self, bucket, samples),
+            (_, 3) => splat_lattice::<3>(self, bucket, samples),
+            (_, 4) => splat_lattice::<4>(self, bucket, samples),
             _ if filter.separable() => splat::<true>(self, filter, bucket, samples),
             _ => splat::<false>(self, filter, bucket, samples),
         }
@@ -310,10 +337,26 @@ struct LatticeTable {
     weights: Vec<f32>,
     /// The largest |offset| of a pixel any sample reaches.
     reach: i32,
+    /// Per stratum of a pixel: the least and greatest first pixel of the
+    /// positions taken in it.
+    strata: Vec<(i32, i32)>,
 }
 
 impl LatticeTable {
     fn new(filter: &Filter, width: f32, per_pixel: i32) -> LatticeTable {
+        LatticeTable::over(filter, width, per_pixel, |_| true)
+    }
+
+    /// The table with only as many taps as the positions samples take
+    /// (jittered or not) need: the other positions' entries are cut to
+    /// that many and must not be read.
+    fn trimmed(filter: &Filter, width: f32, per_pixel: i32, jitter: bool) -> LatticeTable {
+        LatticeTable::over(filter, width, per_pixel, |i| step_taken(i % LATTICE, jitter))
+    }
+
+    /// The table with taps enough for the positions `taken` accepts (in
+    /// lattice steps into the pixel).
+    fn over(filter: &Filter, width: f32, per_pixel: i32, taken: impl Fn(u32) -> bool) -> LatticeTable {
         let h = width * 0.5;
         let steps = LATTICE as i32 * per_pixel;
         let ranges: Vec<(i32, i32)> = (0..steps)
@@ -323,16 +366,36 @@ impl LatticeTable {
                 ((f - 0.5 - h).ceil() as i32, (f - 0.5 + h).floor() as i32)
             })
             .collect();
-        let taps = ranges.iter().map(|(a, b)| (b - a + 1).max(1) as usize).max().unwrap_or(1);
+        let taken = |i: usize| taken(i as u32);
+        let taps = ranges
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| taken(i))
+            .map(|(_, (a, b))| (b - a + 1).max(1) as usize)
+            .max()
+            .unwrap_or(1);
         let mut weights = vec![0.0; steps as usize * taps];
         for (i, &(a, b)) in ranges.iter().enumerate() {
             let f = i as f32 / steps as f32;
-            for o in a..=b {
+            for o in a..=b.min(a + taps as i32 - 1) {
                 weights[i * taps + (o - a) as usize] = filter.factor(f - 0.5 - o as f32, width);
             }
         }
-        let reach = ranges.iter().map(|&(a, _)| a.abs().max((a + taps as i32 - 1).abs())).max().unwrap_or(0);
-        LatticeTable { taps, first: ranges.iter().map(|r| r.0).collect(), weights, reach }
+        let reach = ranges
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| taken(i))
+            .map(|(_, &(a, _))| a.abs().max((a + taps as i32 - 1).abs()))
+            .max()
+            .unwrap_or(0);
+        let strata = (0..per_pixel as usize)
+            .map(|k| {
+                let l = LATTICE as usize;
+                let firsts = (k * l..(k + 1) * l).filter(|&i| taken(i)).map(|i| ranges[i].0);
+                firsts.clone().min().zip(firsts.max()).unwrap_or((0, 0))
+            })
+            .collect();
+        LatticeTable { taps, first: ranges.iter().map(|r| r.0).collect(), weights, reach, strata }
     }
 }
 
@@ -389,6 +452,184 @@ fn splat_lattice<const T: usize>(r: &mut Reconstruction, bucket: PixelRect, samp
         let from = (bucket.y0 - area.y0) as usize * aw + row * aw + (bucket.x0 - area.x0) as usize;
         r.sums[row * bw..(row + 1) * bw].copy_from_slice(&r.wide_sums[from..from + bw]);
         r.weights[row * bw..(row + 1) * bw].copy_from_slice(&r.wide_weights[from..from + bw]);
+    }
+}
+
+/// Whether no value is infinite or NaN (counted rather than searched, so
+/// that the test runs a vector at a time).
+fn all_finite(values: &[[f32; 4]]) -> bool {
+    let bad = |v: &f32| (v.to_bits() & 0x7f80_0000 == 0x7f80_0000) as u32;
+    values.as_flattened().iter().map(bad).sum::<u32>() == 0
+}
+
+/// [`splat_lattice`] by the trimmed tables, a row of cells at a time: its
+/// samples are walked left to right with the pixels they reach held in
+/// registers, written back as the samples move on. Samples and pixels both
+/// run left to right, so a sample's first pixel never lies left of the one
+/// before it (were it to, the window would be stored and loaded afresh):
+/// each pixel's sum is loaded and stored once a row of cells instead of
+/// once a sample, and its additions come in the order they did sample by
+/// sample, the same bits. A row of cells reaches T rows of pixels, or
+/// T + 1 (= `R`) when its stratum straddles a change of first row; then
+/// each sample adds ±0 to the row it does not reach, which leaves a sum of
+/// finite values as it was (a sum starting at +0 never becomes −0).
+#[inline(never)]
+fn splat_rows<const T: usize, const R: usize>(r: &mut Reconstruction, bucket: PixelRect, samples: &Samples) {
+    debug_assert_eq!(R, T + 1);
+    let Some((_, tx, ty)) = &r.trimmed else { return };
+    let region = samples.region;
+    let xs = region.per_pixel().0;
+    let pixels = region.pixels();
+    let margin = tx.reach.max(ty.reach);
+    let area = pixels.padded(margin, margin);
+    let aw = area.width() as usize;
+    let n = aw * area.height() as usize;
+    r.wide_sums.clear();
+    r.wide_sums.resize(n, [0.0; 4]);
+    r.wide_weights.clear();
+    r.wide_weights.resize(n, 0.0);
+    let tw = pixels.width() as usize * xs as usize;
+    let mut wide = Wide { sums: &mut r.wide_sums, weights: &mut r.wide_weights, width: aw };
+    let mut start = 0;
+    for py in pixels.y0..pixels.y1 {
+        for &(lo, hi) in &ty.strata {
+            let cells = start..start + tw;
+            start += tw;
+            let row = CellRow { samples, cells, x0: pixels.x0 - area.x0, xs, top: py + lo - area.y0, lo };
+            if lo == hi {
+                row.splat::<T, T>(&mut wide, (tx, ty));
+            } else {
+                row.splat::<T, R>(&mut wide, (tx, ty));
+            }
+        }
+    }
+    let bw = bucket.width() as usize;
+    for row in 0..bucket.height() as usize {
+        let from = (bucket.y0 - area.y0) as usize * aw + row * aw + (bucket.x0 - area.x0) as usize;
+        r.sums[row * bw..(row + 1) * bw].copy_from_slice(&r.wide_sums[from..from + bw]);
+        r.weights[row * bw..(row + 1) * bw].copy_from_slice(&r.wide_weights[from..from + bw]);
+    }
+}
+
+/// The sums over the sample region grown by the filter's reach, `width`
+/// pixels a row.
+struct Wide<'a> {
+    sums: &'a mut [[f32; 4]],
+    weights: &'a mut [f32],
+    width: usize,
+}
+
+/// One row of cells for [`splat_rows`]: samples `cells`, `xs` a pixel,
+/// their pixels' columns from `x0` in the wide sums, the first row they
+/// reach `top` there, `lo` pixels from theirs.
+struct CellRow<'a> {
+    samples: &'a Samples<'a>,
+    cells: std::ops::Range<usize>,
+    x0: i32,
+    xs: i32,
+    top: i32,
+    lo: i32,
+}
+
+impl CellRow<'_> {
+    #[inline(always)]
+    fn splat<const T: usize, const R: usize>(
+        &self,
+        wide: &mut Wide,
+        (tx, ty): (&LatticeTable, &LatticeTable),
+    ) {
+        let region = self.samples.region;
+        let top = self.top as usize * wide.width;
+        let mut window = Window::<T, R>::load(wide, top);
+        let mut i = self.cells.start;
+        for column in self.x0..self.x0 + (self.cells.len() / self.xs as usize) as i32 {
+            for _ in 0..self.xs {
+                let [sx, sy] = region.sub(i);
+                let v = self.samples.rgba[i];
+                i += 1;
+                let (sx, sy) = (sx as usize, sy as usize);
+                window.move_to(top + (column + tx.first[sx]) as usize, wide);
+                let wx: [f32; T] = std::array::from_fn(|k| tx.weights[sx * T + k]);
+                let fy: [f32; R] = if R == T {
+                    std::array::from_fn(|k| ty.weights[sy * T + k])
+                } else {
+                    // The rows from `lo`: this sample's from 0 or 1.
+                    let skip = (ty.first[sy] - self.lo) as usize;
+                    std::array::from_fn(|k| match k.checked_sub(skip) {
+                        Some(k) if k < T => ty.weights[sy * T + k],
+                        _ => 0.0,
+                    })
+                };
+                for (sums, (weights, fy)) in window.sums.iter_mut().zip(window.weights.iter_mut().zip(fy)) {
+                    for (s, (ws, fx)) in sums.iter_mut().zip(weights.iter_mut().zip(wx)) {
+                        let w = fx * fy;
+                        s[0] += w * v[0];
+                        s[1] += w * v[1];
+                        s[2] += w * v[2];
+                        s[3] += w * v[3];
+                        *ws += w;
+                    }
+                }
+            }
+        }
+        window.store(wide);
+    }
+}
+
+/// R rows of T consecutive pixels of the wide sums, held while samples add
+/// to them; `at` is the top left one's index.
+struct Window<const T: usize, const R: usize> {
+    at: usize,
+    sums: [[[f32; 4]; T]; R],
+    weights: [[f32; T]; R],
+}
+
+impl<const T: usize, const R: usize> Window<T, R> {
+    #[inline(always)]
+    fn load(wide: &Wide, at: usize) -> Window<T, R> {
+        let w = wide.width;
+        Window {
+            at,
+            sums: std::array::from_fn(|r| std::array::from_fn(|k| wide.sums[at + r * w + k])),
+            weights: std::array::from_fn(|r| std::array::from_fn(|k| wide.weights[at + r * w + k])),
+        }
+    }
+
+    #[inline(always)]
+    fn store(&self, wide: &mut Wide) {
+        for r in 0..R {
+            let at = self.at + r * wide.width;
+            wide.sums[at..at + T].copy_from_slice(&self.sums[r]);
+            wide.weights[at..at + T].copy_from_slice(&self.weights[r]);
+        }
+    }
+
+    /// Holds the pixels from index `at` on: a step or a few to the right by
+    /// shifting, anything else by storing all and loading afresh.
+    #[inline(always)]
+    fn move_to(&mut self, at: usize, wide: &mut Wide) {
+        if at == self.at {
+            return;
+        }
+        if at > self.at && at - self.at < T {
+            while self.at < at {
+                for r in 0..R {
+                    let row = self.at + r * wide.width;
+                    wide.sums[row] = self.sums[r][0];
+                    wide.weights[row] = self.weights[r][0];
+                    for k in 1..T {
+                        self.sums[r][k - 1] = self.sums[r][k];
+                        self.weights[r][k - 1] = self.weights[r][k];
+                    }
+                    self.sums[r][T - 1] = wide.sums[row + T];
+                    self.weights[r][T - 1] = wide.weights[row + T];
+                }
+                self.at += 1;
+            }
+        } else {
+            self.store(wide);
+            *self = Window::load(wide, at);
+        }
     }
 }
 
@@ -614,6 +855,87 @@ mod tests {
                 assert!((p[0] - want).abs() < 2e-4, "{kind:?} pixel {k}: {} vs {want}", p[0]);
             }
         }
+    }
+
+    /// The row walk over trimmed tables gives the sample-by-sample
+    /// lattice splat's sums to the bit, over separable filters, widths that
+    /// do and do not line up with the strata, and jittered and centred
+    /// samples; and buckets with a NaN sample keep every factor.
+    #[test]
+    fn rows_over_trimmed_tables_add_like_the_lattice_splat() {
+        let kinds = [
+            FilterKind::Box,
+            FilterKind::Triangle,
+            FilterKind::Gaussian,
+            FilterKind::Sinc,
+            FilterKind::Mitchell,
+            FilterKind::SeparableCatmullRom,
+            FilterKind::BlackmanHarris,
+            FilterKind::Lanczos,
+        ];
+        let bucket = PixelRect { x0: 16, y0: 48, x1: 29, y1: 59 };
+        let mut checked = 0;
+        for kind in kinds {
+            for (xwidth, ywidth) in
+                [(1.0, 1.0), (2.0, 2.0), (1.5, 1.5), (3.0, 3.0), (2.5, 2.5), (4.0, 4.0), (2.0, 3.0)]
+            {
+                for (xs, ys) in [(1, 1), (2, 2), (3, 3), (4, 4), (3, 2), (5, 5)] {
+                    for jitter in [true, false] {
+                        let f = Filter { kind, xwidth, ywidth };
+                        let (px, py) = f.padding();
+                        let region = SampleRegion::new(bucket.padded(px, py), xs, ys, jitter);
+                        let values: Vec<[f32; 4]> = (0..region.len())
+                            .map(|i| {
+                                std::array::from_fn(|c| {
+                                    crate::rng::unit(crate::rng::hash(i as i32, c as i32, 1, 2)) - 0.3
+                                })
+                            })
+                            .collect();
+                        let samples = Samples { region: &region, rgba: &values, extra: &[], stride: 0 };
+                        let mut r = Reconstruction::default();
+                        r.run(&f, bucket, &samples, &mut vec![], &mut vec![]);
+                        let (Some((_, fx, fy)), Some((_, tx, ty))) = (&r.lattice, &r.trimmed) else {
+                            continue;
+                        };
+                        if fx.taps != fy.taps || tx.taps != ty.taps || fx.taps > 4 {
+                            continue;
+                        }
+                        let (full, trim) = (fx.taps, tx.taps);
+                        assert!(trim <= full);
+                        match full {
+                            1 => splat_lattice::<1>(&mut r, bucket, &samples),
+                            2 => splat_lattice::<2>(&mut r, bucket, &samples),
+                            3 => splat_lattice::<3>(&mut r, bucket, &samples),
+                            _ => splat_lattice::<4>(&mut r, bucket, &samples),
+                        }
+                        let want = (r.sums.clone(), r.weights.clone());
+                        match trim {
+                            1 => splat_rows::<1, 2>(&mut r, bucket, &samples),
+                            2 => splat_rows::<2, 3>(&mut r, bucket, &samples),
+                            3 => splat_rows::<3, 4>(&mut r, bucket, &samples),
+                            _ => splat_rows::<4, 5>(&mut r, bucket, &samples),
+                        }
+                        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        let case = format!("{kind:?} {xwidth}x{ywidth} at {xs}x{ys} jitter {jitter}");
+                        assert_eq!(bits(want.0.as_flattened()), bits(r.sums.as_flattened()), "{case}");
+                        assert_eq!(bits(&want.1), bits(&r.weights), "{case}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 400, "{checked}");
+        // A NaN sample: the full tables' zero factors spread it (0 × NaN),
+        // as they always did.
+        let f = filter(FilterKind::Gaussian, 2.0);
+        let region = SampleRegion::new(bucket.padded(1, 1), 4, 4, true);
+        let mut values = vec![[0.5; 4]; region.len()];
+        let i = region.index_of_cell(20 * 4 + 1, 52 * 4 + 1);
+        values[i] = [f32::NAN; 4];
+        let mut out = vec![];
+        run(&f, bucket, &region, &values, &mut out);
+        let nan = out.iter().filter(|p| p[0].is_nan()).count();
+        assert_eq!(nan, 9, "3 × 3 pixels, one more each way than the sample reaches");
     }
 
     #[test]

@@ -18,6 +18,17 @@ use crate::{floor, rng};
 /// middle.
 pub(crate) const LATTICE: u32 = 512;
 
+/// Whether a sample can sit `step` lattice steps into its stratum (the
+/// placement of [`SampleRegion::reset`]), so that tables over the lattice
+/// can leave out what no sample reaches.
+pub(crate) fn step_taken(step: u32, jitter: bool) -> bool {
+    if jitter {
+        step % 2 == 1
+    } else {
+        step == LATTICE / 2
+    }
+}
+
 /// Values past the last sample in per-sample arrays read several samples
 /// at a time.
 pub(super) const SAMPLE_PAD: usize = 8;
@@ -29,6 +40,8 @@ pub(super) const SAMPLE_PAD: usize = 8;
 pub(crate) struct SampleRegion {
     pub(super) xs: i32,
     pub(super) ys: i32,
+    /// Whether samples are jittered within their strata.
+    jitter: bool,
     /// The first cell and the number of cells across and down.
     gx0: i32,
     gy0: i32,
@@ -119,6 +132,7 @@ impl SampleRegion {
         *self = SampleRegion {
             xs,
             ys,
+            jitter,
             gx0: pixels.x0 * xs,
             gy0: pixels.y0 * ys,
             gw: pixels.width() as i32 * xs,
@@ -307,6 +321,11 @@ impl SampleRegion {
         })
     }
 
+    /// Whether samples are jittered within their strata.
+    pub(crate) fn jittered(&self) -> bool {
+        self.jitter
+    }
+
     /// Samples a pixel along x and y.
     pub(crate) fn per_pixel(&self) -> (i32, i32) {
         (self.xs, self.ys)
@@ -426,6 +445,25 @@ fn concentric_disc(u: f32, v: f32) -> [f32; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The filter's trimmed tables rely on it: every sample sits on a step
+    /// `step_taken` accepts.
+    #[test]
+    fn samples_sit_on_the_steps_said_to_be_taken() {
+        let pixels = PixelRect { x0: -3, y0: 5, x1: 9, y1: 14 };
+        for jitter in [true, false] {
+            for (xs, ys) in [(1, 1), (2, 3), (4, 4), (5, 2)] {
+                let r = SampleRegion::new(pixels, xs, ys, jitter);
+                assert_eq!(r.jittered(), jitter);
+                for i in 0..r.len() {
+                    let [sx, sy] = r.sub(i);
+                    assert!(
+                        step_taken(sx as u32 % LATTICE, jitter) && step_taken(sy as u32 % LATTICE, jitter)
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn samples_are_stratified_and_a_function_of_their_pixel() {
