@@ -30,15 +30,49 @@ impl Imaging {
 
     /// v = clamp(round(zero + (one − zero)·v + dither·ξ), min, max) with
     /// ξ ∈ [−1, 1) drawn from pixel (x, y) and channel `ch`; `one = 0`
-    /// leaves v as it is.
-    #[inline]
+    /// leaves v as it is. (The renderer calls [`Imaging::quantize_at`].)
+    #[cfg(test)]
     pub(crate) fn quantize(&self, v: f32, x: i32, y: i32, ch: u32) -> f32 {
+        self.quantize_at(v, Imaging::dither_pixel(x, y), ch)
+    }
+
+    /// The part of pixel (x, y)'s dither that its channels share, for
+    /// [`Imaging::quantize_at`].
+    #[inline]
+    pub(crate) fn dither_pixel(x: i32, y: i32) -> u32 {
+        rng::hash_first(x, y, rng::DITHER_SEED)
+    }
+
+    /// Quantizes channel `ch` of the pixel whose [`Imaging::dither_pixel`]
+    /// is `pixel`: v = clamp(round(zero + (one − zero)·v + dither·ξ), min,
+    /// max) with ξ ∈ [−1, 1) drawn from the pixel and channel (the hash's
+    /// pixel part made once for all its channels); `one = 0` leaves v as it
+    /// is.
+    #[inline]
+    pub(crate) fn quantize_at(&self, v: f32, pixel: u32, ch: u32) -> f32 {
         let q = &self.quantize;
         if q.one == 0.0 {
             return v;
         }
-        let xi = 2.0 * rng::unit(rng::hash(x, y, ch, rng::DITHER_SEED)) - 1.0;
-        (self.zero + (q.one - self.zero) * v + q.dither * xi).round().clamp(q.min, q.max)
+        let xi = 2.0 * rng::unit(rng::hash_last(pixel, ch)) - 1.0;
+        round_half_away(self.zero + (q.one - self.zero) * v + q.dither * xi).clamp(q.min, q.max)
+    }
+}
+
+/// `f32::round` (halves away from zero) without its libm call, which x86-64
+/// has no instruction for before SSE4.1: the same value for every input.
+/// Below 2^23 the truncation is exact through i32 and so are `a − t` (t is
+/// within a factor of two of a, or 0) and `t + 1`; from 2^23 on every float
+/// is whole, and infinities and NaN pass through as they do there.
+#[inline]
+fn round_half_away(x: f32) -> f32 {
+    let a = x.abs();
+    if a < 8_388_608.0 {
+        let t = a as i32 as f32;
+        let r = if a - t >= 0.5 { t + 1.0 } else { t };
+        r.copysign(x)
+    } else {
+        x
     }
 }
 
@@ -74,6 +108,26 @@ mod tests {
         // A display's zero: [zero one min max] = [10 110 0 255] maps 0.5 to 60.
         let im = Imaging { zero: 10.0, ..imaging(1.0, 1.0, 110.0, 0.0, 255.0, 0.0) };
         assert_eq!(im.quantize(0.5, 0, 0, 0), 60.0);
+    }
+
+    #[test]
+    fn rounding_without_libm_matches_round_to_the_bit() {
+        let mut values = vec![0.0f32, -0.0, 0.5, -0.5, 1.5, 2.5, -2.5, 0.49999997, 8_388_607.5, 8_388_608.0];
+        values.extend([16_777_217.0, f32::MAX, f32::MIN_POSITIVE, 1e-45, f32::INFINITY, f32::NEG_INFINITY]);
+        for k in 0..200_000u32 {
+            let h = rng::hash(k as i32, 3, 1, 9);
+            // Whole range by bits, and the quantizer's range finely.
+            values.push(f32::from_bits(h));
+            values.push((h >> 8) as f32 / 16_384.0 - 300.0);
+            values.push(k as f32 * 0.5 - 50_000.0);
+        }
+        for v in values {
+            let (want, got) = (v.round(), round_half_away(v));
+            assert!(
+                want.to_bits() == got.to_bits() || (want.is_nan() && got.is_nan()),
+                "{v}: {want} vs {got}"
+            );
+        }
     }
 
     #[test]

@@ -844,8 +844,11 @@ impl BucketWork {
         for o in &outputs.list {
             let im = &o.imaging;
             let mut values = Vec::with_capacity(self.filtered.len() * o.channels.len());
+            let dithered = im.quantize.one != 0.0;
             for (k, p) in self.filtered.iter().enumerate() {
                 let (x, y) = (rect.x0 + (k % w) as i32, rect.y0 + (k / w) as i32);
+                // The dither's hash of (x, y), once for all the channels.
+                let pixel = if dithered { crate::imaging::Imaging::dither_pixel(x, y) } else { 0 };
                 for (ch, channel) in o.channels.iter().enumerate() {
                     let v = match *channel {
                         Channel::Rgba(c) if c < 3 && imaged => p[c],
@@ -859,7 +862,7 @@ impl BucketWork {
                             im.expose(self.filtered_aov[k * a + outputs.aovs[slot].offset + component])
                         }
                     };
-                    values.push(im.quantize(v, x, y, ch as u32));
+                    values.push(im.quantize_at(v, pixel, ch as u32));
                 }
             }
             result.outputs.push(values);
