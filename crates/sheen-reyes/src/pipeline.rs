@@ -39,7 +39,7 @@ use crate::{PixelData, RenderSettings, RenderStats};
 use rayon::prelude::*;
 use sheen_diag::{Diagnostic, Reporter};
 use sheen_math::{Matrix, Vec3};
-use sheen_scene::{Frame, Primitive};
+use sheen_scene::{matrix_at_time, Frame, Primitive};
 use sheen_shade::{
     Global, Grid, NonFiniteTally, RayContext, RayDepth, ShaderBinding, ShadingContext, ShadingEnv,
 };
@@ -59,7 +59,7 @@ pub(crate) fn render_outputs(
     stats: &mut RenderStats,
 ) -> Vec<PixelData> {
     let start = Instant::now();
-    let objects = objects(frame, reporter);
+    let objects = objects(frame, setup, reporter);
     let motion: Vec<Movement> = objects.iter().map(|o| movement(o, frame)).collect();
     let reaches: Vec<Arc<Reach>> =
         objects.iter().zip(&motion).map(|(o, m)| Arc::new(reach(o, m, frame, setup, reporter))).collect();
@@ -185,13 +185,20 @@ fn add_time(counter: &AtomicU64, since: Instant) {
 
 /// The frame's primitives with their shading rates checked; a bad rate is
 /// reported once per attribute set.
-fn objects<'f>(frame: &'f Frame, reporter: &dyn Reporter) -> Vec<Object<'f>> {
+fn objects<'f>(frame: &'f Frame, setup: &FrameSetup, reporter: &dyn Reporter) -> Vec<Object<'f>> {
     let mut warned = HashSet::new();
     let mut warned_rays = HashSet::new();
     frame
         .primitives
         .iter()
-        .map(|p| {
+        .filter_map(|p| {
+            // Level of detail: a representation out of its range is not
+            // part of the frame at all (nor of what rays see).
+            let dissolve = match crate::detail::level(p, frame, &setup.camera) {
+                Some(None) => return None,
+                Some(dissolve) => dissolve,
+                None => None,
+            };
             let rate = match setup::shading_rate(p.attributes.shading_rate) {
                 Ok(rate) => rate,
                 Err((rate, message)) => {
@@ -205,13 +212,14 @@ fn objects<'f>(frame: &'f Frame, reporter: &dyn Reporter) -> Vec<Object<'f>> {
                     rate
                 }
             };
-            let object = Object::new(p, frame, rate);
+            let mut object = Object::new(p, frame, rate);
+            object.dissolve = dissolve;
             if !object.ray_problems.is_empty() && warned_rays.insert(Arc::as_ptr(&p.attributes)) {
                 for problem in &object.ray_problems {
                     reporter.report(object.warning(problem));
                 }
             }
-            object
+            Some(object)
         })
         .collect()
 }
@@ -239,14 +247,24 @@ fn movement(object: &Object, frame: &Frame) -> Movement {
         return Movement::Still;
     }
     let keys = &p.transform_keys;
-    if keys.len() < 2 {
+    let camera = &frame.camera.motion;
+    if keys.len() < 2 && camera.len() < 2 {
         return Movement::Still;
     }
-    let w = frame.camera.world_to_camera;
-    let Some(from_first) = (keys[0].1 * w).inverse() else { return Movement::Still };
-    let mut out: Vec<(f32, Matrix)> = keys.iter().map(|(t, m)| (*t, from_first * (*m * w))).collect();
+    // Object→camera at each key of either the object's motion or the
+    // camera's (each between its own keys linearly, beyond them its end
+    // keys), taken from where it is diced: at the first of those times.
+    let mut times: Vec<f32> = keys.iter().chain(camera).map(|(t, _)| *t).collect();
+    times.sort_by(f32::total_cmp);
+    times.dedup();
+    // A key's own matrix at its time (not one interpolated to it).
+    let key_at = |keys: &[(f32, Matrix)], t: f32, still: Matrix| {
+        keys.iter().find(|k| k.0 == t).map_or_else(|| matrix_at_time(keys, t).unwrap_or(still), |k| k.1)
+    };
+    let at = |t: f32| key_at(keys, t, p.object_to_world) * key_at(camera, t, frame.camera.world_to_camera);
+    let Some(from_first) = at(times[0]).inverse() else { return Movement::Still };
+    let mut out: Vec<(f32, Matrix)> = times.iter().map(|&t| (t, from_first * at(t))).collect();
     out[0].1 = Matrix::IDENTITY;
-    out.sort_by(|a, b| a.0.total_cmp(&b.0));
     if out.iter().any(|(t, m)| !(t.is_finite() && m.is_finite())) {
         return Movement::Still;
     }
@@ -354,10 +372,18 @@ pub(crate) fn deforming_surfaces(
     let first = object.surfaces(problems)?;
     let p = object.primitive;
     let mut keys: Vec<Vec<Box<dyn Surface>>> = vec![];
+    // A moving camera: each key's shape where the camera sees it then (as
+    // if the world moved the other way).
+    let camera = &frame.camera.motion;
+    let world_still = frame.camera.world_to_camera.inverse().filter(|_| camera.len() >= 2);
     for (time, geometry) in &p.deformation_keys[1..] {
+        let mut object_to_world = p.object_to_world_at(*time);
+        if let (Some(still), Some(w)) = (world_still, matrix_at_time(camera, *time)) {
+            object_to_world = object_to_world * w * still;
+        }
         let at_key = Primitive {
             geometry: geometry.clone(),
-            object_to_world: p.object_to_world_at(*time),
+            object_to_world,
             transform_keys: vec![],
             deformation_keys: vec![],
             ..p.clone()
@@ -923,6 +949,7 @@ impl Shader<'_> {
             aov_floats: self.outputs.aov_floats,
             keep_transparent: self.setup.samples.z_threshold == [0.0; 3],
             trim: object.trim(),
+            dissolve: object.dissolve,
         };
         let grid = ShadedGrid::bust(grid, context, &bust, a, away.as_deref(), id);
         Shaded { grid, points, culled: false }
@@ -1001,8 +1028,11 @@ impl BucketWork {
         for o in &outputs.list {
             let im = &o.imaging;
             let mut values = Vec::with_capacity(self.filtered.len() * o.channels.len());
+            let dithered = im.quantize.one != 0.0;
             for (k, p) in self.filtered.iter().enumerate() {
                 let (x, y) = (rect.x0 + (k % w) as i32, rect.y0 + (k / w) as i32);
+                // The dither's hash of (x, y), once for all the channels.
+                let pixel = if dithered { crate::imaging::Imaging::dither_pixel(x, y) } else { 0 };
                 for (ch, channel) in o.channels.iter().enumerate() {
                     let v = match *channel {
                         Channel::Rgba(c) if c < 3 && imaged => p[c],
@@ -1016,7 +1046,7 @@ impl BucketWork {
                             im.expose(self.filtered_aov[k * a + outputs.aovs[slot].offset + component])
                         }
                     };
-                    values.push(im.quantize(v, x, y, ch as u32));
+                    values.push(im.quantize_at(v, pixel, ch as u32));
                 }
             }
             result.outputs.push(values);

@@ -39,8 +39,11 @@ pub enum Projection {
 
 #[derive(Clone, Debug)]
 pub struct Camera {
-    /// The CTM at `WorldBegin`.
+    /// The CTM at `WorldBegin` (its first key when it moves).
     pub world_to_camera: Matrix,
+    /// When a motion block placed the camera: the world→camera matrix at
+    /// each key's time (ascending); empty for a camera that stays put.
+    pub motion: Vec<(f32, Matrix)>,
     pub projection: Projection,
     /// The CTM when `Projection` was called, folded into camera→screen:
     /// camera→screen = `pre_projection * projection matrix`.
@@ -336,6 +339,9 @@ pub struct Attributes {
     /// maxvisible) and the `Detail` bound it is compared with.
     pub detail_range: [f32; 4],
     pub detail: Option<[f32; 6]>,
+    /// The object→world transformation when `Detail` was given (its bound
+    /// is in that object space).
+    pub detail_to_world: Matrix,
     /// Every `Attribute "name" "param" value` not interpreted above, as
     /// "name:param", for the shading function `attribute()`.
     pub user: Vec<(String, ParamValue)>,
@@ -366,6 +372,7 @@ impl Default for Attributes {
             bound: None,
             detail_range: [0.0, 0.0, f32::INFINITY, f32::INFINITY],
             detail: None,
+            detail_to_world: Matrix::IDENTITY,
             user: vec![],
         }
     }

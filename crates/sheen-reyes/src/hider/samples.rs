@@ -18,6 +18,17 @@ use crate::{floor, rng};
 /// middle.
 pub(crate) const LATTICE: u32 = 512;
 
+/// Whether a sample can sit `step` lattice steps into its stratum (the
+/// placement of [`SampleRegion::reset`]), so that tables over the lattice
+/// can leave out what no sample reaches.
+pub(crate) fn step_taken(step: u32, jitter: bool) -> bool {
+    if jitter {
+        step % 2 == 1
+    } else {
+        step == LATTICE / 2
+    }
+}
+
 /// Values past the last sample in per-sample arrays read several samples
 /// at a time.
 pub(super) const SAMPLE_PAD: usize = 8;
@@ -29,6 +40,8 @@ pub(super) const SAMPLE_PAD: usize = 8;
 pub(crate) struct SampleRegion {
     pub(super) xs: i32,
     pub(super) ys: i32,
+    /// Whether samples are jittered within their strata.
+    jitter: bool,
     /// The first cell and the number of cells across and down.
     gx0: i32,
     gy0: i32,
@@ -55,6 +68,8 @@ pub(crate) struct SampleRegion {
     /// by stratum, pixels row by row.
     shutter: Option<(f32, f32)>,
     by_time: Vec<u32>,
+    /// Its inverse: per sample, where it is in `by_time`.
+    pub(super) stratum_of: Vec<u32>,
     /// The same in `by_time`'s order: a time stratum's samples along a row
     /// of pixels lie side by side.
     pub(super) in_stratum: SampleLanes,
@@ -117,6 +132,7 @@ impl SampleRegion {
         *self = SampleRegion {
             xs,
             ys,
+            jitter,
             gx0: pixels.x0 * xs,
             gy0: pixels.y0 * ys,
             gw: pixels.width() as i32 * xs,
@@ -135,9 +151,11 @@ impl SampleRegion {
             lens: std::mem::take(&mut self.lens),
             shutter: None,
             by_time: std::mem::take(&mut self.by_time),
+            stratum_of: std::mem::take(&mut self.stratum_of),
             in_stratum: std::mem::take(&mut self.in_stratum),
         };
         self.by_time.clear();
+        self.stratum_of.clear();
         self.positions.clear();
         self.sub.clear();
         self.times.clear();
@@ -187,6 +205,7 @@ impl SampleRegion {
         if shutter.is_some() {
             self.times.resize(n, 0.0);
             self.by_time.resize(n, 0);
+            self.stratum_of.resize(n, 0);
         }
         self.shutter = shutter;
         let (pw, ph) = (self.gw / xs, self.gh / ys);
@@ -195,10 +214,13 @@ impl SampleRegion {
         }
         let mut perm = vec![0u32; count];
         let firsts = permutation_firsts(count);
+        // Each stratum's column and row within its pixel (no integer
+        // division per sample).
+        let column_row: Vec<(i32, i32)> = (0..count as i32).map(|k| (k % xs, k / xs)).collect();
         let (px0, py0) = (self.gx0.div_euclid(xs), self.gy0.div_euclid(ys));
         for py in py0..py0 + self.gh / ys {
             for px in px0..px0 + self.gw / xs {
-                let cells = |k: usize| ((px * xs + (k as i32 % xs)), (py * ys + (k as i32 / xs)));
+                let cells = |k: usize| (px * xs + column_row[k].0, py * ys + column_row[k].1);
                 if let Some((open, close)) = shutter {
                     permutation(&mut perm, rng::hash(px, py, 1, rng::TIME_SEED), &firsts);
                     let h = rng::hash(px, py, 2, rng::TIME_SEED);
@@ -209,7 +231,9 @@ impl SampleRegion {
                         let i = self.index_of_cell(gx, gy);
                         self.times[i] = open + (close - open) * tau;
                         let pixel = (py - py0) * pw + (px - px0);
-                        self.by_time[stratum as usize * (pw * ph) as usize + pixel as usize] = i as u32;
+                        let offset = stratum as usize * (pw * ph) as usize + pixel as usize;
+                        self.by_time[offset] = i as u32;
+                        self.stratum_of[i] = offset as u32;
                     }
                 }
                 if lens {
@@ -217,7 +241,8 @@ impl SampleRegion {
                     let h = rng::hash(px, py, 2, rng::LENS_SEED);
                     for (k, &stratum) in perm.iter().enumerate() {
                         let (jx, jy) = rng::pair(h, k as u32);
-                        let (a, b) = ((stratum as i32 % xs) as f32, (stratum as i32 / xs) as f32);
+                        let (a, b) = column_row[stratum as usize];
+                        let (a, b) = (a as f32, b as f32);
                         let (gx, gy) = cells(k);
                         let i = self.index_of_cell(gx, gy);
                         self.lens[i] = concentric_disc((a + jx) / xs as f32, (b + jy) / ys as f32);
@@ -270,11 +295,29 @@ impl SampleRegion {
     /// (inclusive, with the slack of [`SampleRegion::cells`]), or `None`.
     #[inline]
     pub(super) fn pixels_under(&self, lo: [f32; 2], hi: [f32; 2]) -> Option<(i32, i32, i32, i32)> {
-        let (px0, py0) = (self.gx0.div_euclid(self.xs), self.gy0.div_euclid(self.ys));
-        let (pw, ph) = (self.gw / self.xs, self.gh / self.ys);
-        let (x0, x1) = Self::cells(lo[0], hi[0], 1, px0, pw);
-        let (y0, y1) = Self::cells(lo[1], hi[1], 1, py0, ph);
+        let [rx0, ry0, rx1, ry1] = self.reach;
+        if !(hi[0] >= rx0 && lo[0] <= rx1 && hi[1] >= ry0 && lo[1] <= ry1) {
+            return None;
+        }
+        let r = self.rect;
+        let (x0, x1) = Self::cells(lo[0], hi[0], 1, r.x0, r.x1 - r.x0);
+        let (y0, y1) = Self::cells(lo[1], hi[1], 1, r.y0, r.y1 - r.y0);
         (x0 <= x1 && y0 <= y1).then_some((x0, y0, x1, y1))
+    }
+
+    /// Sample `idx`'s value in [0, 1) for dissolving level-of-detail
+    /// representations into each other: a function of its cell alone.
+    pub(super) fn dissolve_value(&self, idx: usize) -> f32 {
+        let (gx, gy) =
+            (self.gx0 + (idx % self.gw as usize) as i32, self.gy0 + (idx / self.gw as usize) as i32);
+        rng::unit(rng::hash(gx, gy, 0, rng::DISSOLVE_SEED))
+    }
+
+    /// The raster box beyond which a box meets none of the region's
+    /// samples (x0, y0, x1, y1).
+    #[inline]
+    pub(super) fn reach(&self) -> [f32; 4] {
+        self.reach
     }
 
     /// The pixels whose samples the region holds.
@@ -288,6 +331,11 @@ impl SampleRegion {
             let row = self.index_of_cell(px * self.xs, py * self.ys + b);
             row..row + self.xs as usize
         })
+    }
+
+    /// Whether samples are jittered within their strata.
+    pub(crate) fn jittered(&self) -> bool {
+        self.jitter
     }
 
     /// Samples a pixel along x and y.
@@ -409,6 +457,25 @@ fn concentric_disc(u: f32, v: f32) -> [f32; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The filter's trimmed tables rely on it: every sample sits on a step
+    /// `step_taken` accepts.
+    #[test]
+    fn samples_sit_on_the_steps_said_to_be_taken() {
+        let pixels = PixelRect { x0: -3, y0: 5, x1: 9, y1: 14 };
+        for jitter in [true, false] {
+            for (xs, ys) in [(1, 1), (2, 3), (4, 4), (5, 2)] {
+                let r = SampleRegion::new(pixels, xs, ys, jitter);
+                assert_eq!(r.jittered(), jitter);
+                for i in 0..r.len() {
+                    let [sx, sy] = r.sub(i);
+                    assert!(
+                        step_taken(sx as u32 % LATTICE, jitter) && step_taken(sy as u32 % LATTICE, jitter)
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn samples_are_stratified_and_a_function_of_their_pixel() {
