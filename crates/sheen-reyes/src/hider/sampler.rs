@@ -14,7 +14,12 @@
 //! time and shifted by the lens offset times R·(1/zf − 1/z) at each
 //! corner's depth. Its colour is the one shaded at the first key. Grids
 //! that do neither take the static path, where each micropolygon is set up
-//! once for all samples.
+//! once for all samples. What keeps the blurred path cheap without
+//! changing a bit — time strata, and samples taken eight at a time
+//! through a depth cull and a conservative stand-in before the exact test
+//! — is told in the README ("Motion blur and depth of field, sample by
+//! sample"). A level-of-detail grid in a transition is recorded only at
+//! the samples its dissolve shows (`detail.rs`).
 //!
 //! Depth (`depthfilter`): a sample's depth is that of its nearest surface
 //! whose opacity reaches `zthreshold` in every channel ("min"), of its
