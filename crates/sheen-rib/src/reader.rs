@@ -973,6 +973,16 @@ fn take_arg(
             return fixed_numbers(request, spec, items, i)
         }
         ArgSpec::Numbers(name) => return any_numbers(request, at, name, items, i),
+        ArgSpec::TrailingStrArray(_) | ArgSpec::TrailingIntArray(_) | ArgSpec::TrailingFloatArray(_)
+            if items.get(*i).is_none_or(|item| matches!(item.kind, ItemKind::Str(_))) =>
+        {
+            let empty = match spec {
+                ArgSpec::TrailingStrArray(_) => Values::Strings(vec![]),
+                ArgSpec::TrailingIntArray(_) => Values::Ints(vec![]),
+                _ => Values::Floats(vec![]),
+            };
+            return Ok((Arg::Array(empty), at));
+        }
         _ => {}
     }
     let Some(item) = items.get_mut(*i) else {
@@ -1024,13 +1034,13 @@ fn take_arg(
             }
             k => return Err(wrong("a basis name or 16 numbers", &k)),
         },
-        ArgSpec::FloatArray(_) => match kind {
+        ArgSpec::FloatArray(_) | ArgSpec::TrailingFloatArray(_) => match kind {
             k @ (ItemKind::Str(_) | ItemKind::Array(Values::Strings(_))) => {
                 return Err(wrong("an array of numbers", &k))
             }
             k => Arg::Array(Values::Floats(k.into_values().into_floats().unwrap_or_default())),
         },
-        ArgSpec::IntArray(_) => match kind {
+        ArgSpec::IntArray(_) | ArgSpec::TrailingIntArray(_) => match kind {
             ItemKind::Int(v) => Arg::Array(Values::Ints(vec![v])),
             ItemKind::Array(Values::Ints(v)) => Arg::Array(Values::Ints(v)),
             ItemKind::Array(Values::Floats(v)) if v.iter().all(|&x| integral(x)) => {
@@ -1038,7 +1048,7 @@ fn take_arg(
             }
             k => return Err(wrong("an array of integers", &k)),
         },
-        ArgSpec::StrArray(_) => match kind {
+        ArgSpec::StrArray(_) | ArgSpec::TrailingStrArray(_) => match kind {
             ItemKind::Str(s) => Arg::Array(Values::Strings(vec![s])),
             ItemKind::Array(Values::Strings(v)) => Arg::Array(Values::Strings(v)),
             ItemKind::Array(v) if v.is_empty() => Arg::Array(Values::Strings(vec![])),

@@ -33,6 +33,13 @@ pub(crate) enum ArgSpec {
     StrArray(&'static str),
     /// A basis name or a 16-number array.
     Basis(&'static str),
+    /// An array that may be left out at the end of the positional
+    /// arguments: empty when the request ends there or its parameter list
+    /// starts there (a bare string), as Aqsis and PRMan read
+    /// `SubdivisionMesh "catmull-clark" [3 3] [0 1 2 2 1 3] "P" [...]`.
+    TrailingStrArray(&'static str),
+    TrailingIntArray(&'static str),
+    TrailingFloatArray(&'static str),
     /// Everything up to the next request, unparsed (renderer-specific
     /// requests whose shape varies between renderers).
     Rest,
@@ -52,6 +59,9 @@ impl ArgSpec {
             | ArgSpec::FloatArray(n)
             | ArgSpec::IntArray(n)
             | ArgSpec::StrArray(n)
+            | ArgSpec::TrailingStrArray(n)
+            | ArgSpec::TrailingIntArray(n)
+            | ArgSpec::TrailingFloatArray(n)
             | ArgSpec::Basis(n) => n,
             ArgSpec::Rest => "…",
         }
@@ -455,10 +465,10 @@ pub(crate) static REQUESTS: &[RequestDef] = &[
             Str("scheme"),
             IntArray("nvertices"),
             IntArray("vertices"),
-            StrArray("tags"),
-            IntArray("nargs"),
-            IntArray("intargs"),
-            FloatArray("floatargs"),
+            TrailingStrArray("tags"),
+            TrailingIntArray("nargs"),
+            TrailingIntArray("intargs"),
+            TrailingFloatArray("floatargs"),
         ],
         true,
         |ri, c| {
