@@ -732,9 +732,29 @@ impl Ri for Scene<'_> {
     }
 
     fn imager(&mut self, name: &str, params: &ParamList, at: Loc) {
-        if self.option_allowed("Imager", at) && !self.refused_in_motion("Imager", at) {
-            self.options.options.imager = self.shader("Imager", ShaderKind::Imager, name, params, at);
+        if self.refused_in_motion("Imager", at) {
+            return;
         }
+        // An option, so it belongs before `WorldBegin`; but scenes written
+        // for Aqsis (its own examples among them) set it inside the world,
+        // where Aqsis applies it to the frame. So does Sheen, with a
+        // warning.
+        if let Some(b) = self.blocks.iter().find(|b| b.kind == BlockKind::World) {
+            let begin = b.begin;
+            self.reporter.report(
+                Diagnostic::warning(
+                    "`Imager` is an option and belongs before `WorldBegin`; it applies to this frame all the same",
+                )
+                .at(at.request)
+                .with_secondary(begin, "the world block begins here"),
+            );
+            let imager = self.shader("Imager", ShaderKind::Imager, name, params, at);
+            if let Some(w) = &mut self.world {
+                w.frame.options.imager = imager;
+            }
+            return;
+        }
+        self.options.options.imager = self.shader("Imager", ShaderKind::Imager, name, params, at);
     }
 
     fn quantize(&mut self, kind: &str, one: i32, min: i32, max: i32, dither: f32, at: Loc) {

@@ -241,6 +241,27 @@ fn search_path_variables_are_user_options_first() {
     assert_eq!(o.search_paths.get("shader"), "/jobs/a/shaders:/jobs/a//more:x:y:@");
 }
 
+/// Aqsis's own examples set the `Imager` inside the world block, where
+/// Aqsis applies it to the frame: so does Sheen, with a warning (it was an
+/// error, and the image had no background).
+#[test]
+fn an_imager_inside_the_world_applies_to_its_frame_with_a_warning() {
+    let (frames, diags) = run("WorldBegin\nImager \"background\" \"color background\" [1 1 1]\nWorldEnd\n");
+    assert_eq!(
+        diags,
+        "warning: `Imager` is an option and belongs before `WorldBegin`; it applies to this frame all the same
+  --> t.rib:2:1
+  |
+1 | WorldBegin
+  | ---------- the world block begins here
+2 | Imager \"background\" \"color background\" [1 1 1]
+  | ^^^^^^
+
+"
+    );
+    assert_eq!(frames[0].options.imager.as_ref().map(|i| i.program.name.as_str()), Some("background"));
+}
+
 #[test]
 fn the_background_imager_takes_prmans_color_and_alpha() {
     // RenderMan for Maya writes PRMan's parameter names; RSL cannot call a
