@@ -974,7 +974,8 @@ fn take_arg(
         }
         ArgSpec::Numbers(name) => return any_numbers(request, at, name, items, i),
         ArgSpec::TrailingStrArray(_) | ArgSpec::TrailingIntArray(_) | ArgSpec::TrailingFloatArray(_)
-            if items.get(*i).is_none_or(|item| matches!(item.kind, ItemKind::Str(_))) =>
+            if items.get(*i).is_none_or(|item| matches!(item.kind, ItemKind::Str(_)))
+                && !lone_tag(spec, items, *i) =>
         {
             let empty = match spec {
                 ArgSpec::TrailingStrArray(_) => Values::Strings(vec![]),
@@ -1062,6 +1063,14 @@ fn take_arg(
         | ArgSpec::Rest => return Err(ArgError::Missing(vec![])),
     };
     Ok((arg, span))
+}
+
+/// Whether the bare string at `items[i]` is a single tag written without
+/// brackets (its two argument counts follow, as integers) rather than the
+/// first parameter name, whose values would not be two integers.
+fn lone_tag(spec: &ArgSpec, items: &[Item], i: usize) -> bool {
+    matches!(spec, ArgSpec::TrailingStrArray(_))
+        && matches!(items.get(i + 1).map(|item| &item.kind), Some(ItemKind::Array(Values::Ints(n))) if n.len() == 2)
 }
 
 /// Any count of numbers (even none), bare or in one array.

@@ -324,6 +324,13 @@ fn nurbs_subdivision_curves_points_and_blobs() {
     let Geometry::SubdivisionMesh { nverts, tags, vars, .. } = g else { panic!() };
     assert_eq!((nverts, tags.len()), (vec![3, 3], 0));
     assert_eq!(vars.floats("P").map(|p| p.len()), Some(12));
+    // A single tag may still come without brackets.
+    let g = geometry(&format!(
+        "SubdivisionMesh \"catmull-clark\" [3 3] [0 1 2 2 1 3] \"interpolateboundary\" [0 0] [] [] {}",
+        points(4)
+    ));
+    let Geometry::SubdivisionMesh { tags, .. } = g else { panic!() };
+    assert_eq!(tags, [SubdivisionTag { name: "interpolateboundary".into(), ints: vec![], floats: vec![] }]);
     let g = geometry(&format!("Curves \"cubic\" [4 7] \"nonperiodic\" {} \"constantwidth\" 0.1", points(11)));
     let Geometry::Curves { cubic: true, nverts, periodic: false, vars } = g else { panic!() };
     assert_eq!(nverts, [4, 7]);
