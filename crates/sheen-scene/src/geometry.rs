@@ -848,6 +848,19 @@ fn blobby_code(b: &BlobbyArgs) -> Checked<u32> {
                 leaves += 1;
                 6
             }
+            // Aqsis's plugin leaf: its operand count, then that many
+            // operands (name, transformation, float and string runs).
+            9000 => {
+                let n = operand(pc, 1)?;
+                if n < 0 || pc + 2 + n as usize > code.len() {
+                    return Err((
+                        1,
+                        format!("the `{R}` instruction at {pc} has {n} operands beyond the code"),
+                    ));
+                }
+                leaves += 1;
+                2 + n as usize
+            }
             0..=3 => {
                 let n = operand(pc, 1)?;
                 if n < 0 {

@@ -418,6 +418,7 @@ fn positional_arguments_that_do_not_agree() {
         ("Blobby 2 [1000 0] [1] []", "error: this `Blobby` says it has 2 leaves, but its code makes 1"),
         ("Blobby 1 [1003 0 0] [] []", "error: the `Blobby` instruction at 0 reads string 0 of 0"),
         ("Blobby 1 [9] [] []", "error: `9` at 0 is not a `Blobby` operation"),
+        ("Blobby 1 [9000 3 0 1] [] []", "error: the `Blobby` instruction at 0 has 3 operands beyond the code"),
     ];
     for (body, message) in cases {
         assert_eq!(refused(body), message, "{body}");

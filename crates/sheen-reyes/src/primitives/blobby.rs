@@ -12,7 +12,8 @@
 //! field's outward gradient as its normal, and varying and vertex values
 //! blended by each leaf's share of the field there. The triangles are
 //! rendered as a polygon mesh (`mesh.rs`). Repelling planes (1003, which
-//! need depth maps) and plugins (1004) are not supported (warned, field 0).
+//! need depth maps) and plugins (1004, and Aqsis's 9000) are not supported
+//! (warned, field 0).
 
 use crate::dice::scale::Scale;
 use crate::dice::surface::Surface;
@@ -125,6 +126,15 @@ impl Field {
                 }
                 1004 => {
                     for _ in 0..5 {
+                        take(&mut k)?;
+                    }
+                    unsupported = true;
+                    Node::Zero
+                }
+                // Aqsis's plugin leaf: a count, then that many operands.
+                9000 => {
+                    let n = usize::try_from(take(&mut k)?).map_err(|_| bad())?;
+                    for _ in 0..n {
                         take(&mut k)?;
                     }
                     unsupported = true;
@@ -429,7 +439,7 @@ mod tests {
             "has the unknown instruction 42 in its code; it is skipped"
         );
         let mut problems = vec![];
-        Field::new(&[1001, 0, 1003, 0, 0], &floats, &mut problems).unwrap();
+        Field::new(&[1001, 0, 1003, 0, 0, 9000, 2, 0, 16], &floats, &mut problems).unwrap();
         assert_eq!(
             problems,
             ["has repelling planes or plugin fields, which are not supported; they add nothing"]
