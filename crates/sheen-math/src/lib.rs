@@ -8,6 +8,8 @@
 //! singular matrices) give documented fallbacks instead.
 
 mod bound;
+#[doc(hidden)]
+pub mod clock;
 mod color;
 mod matrix;
 mod vec3;

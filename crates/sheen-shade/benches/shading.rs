@@ -10,6 +10,7 @@
 use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use sheen_diag::{CollectingReporter, SourceMap};
+use sheen_math::clock::thread_cpu_ns;
 use sheen_math::{Matrix, Vec3};
 use sheen_rsl::{compile, CompileOptions, ParamOverride, ParamValue, ShaderProgram};
 use sheen_shade::{Global, Grid, GridShaders, ObjectInfo, ShaderBinding, ShadingContext, ShadingEnv};
@@ -51,31 +52,6 @@ fn patch(k: usize) -> Grid {
     g.fill1(Global::du, step);
     g.fill1(Global::dv, step);
     g
-}
-
-/// The CPU time of the calling thread, in nanoseconds.
-#[cfg(target_os = "linux")]
-fn thread_cpu_ns() -> u64 {
-    #[repr(C)]
-    struct Timespec {
-        sec: i64,
-        nsec: i64,
-    }
-    extern "C" {
-        fn clock_gettime(clock: i32, t: *mut Timespec) -> i32;
-    }
-    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-    let mut t = Timespec { sec: 0, nsec: 0 };
-    // SAFETY: `t` is a valid timespec for the call to fill.
-    unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
-    t.sec as u64 * 1_000_000_000 + t.nsec as u64
-}
-
-#[cfg(not(target_os = "linux"))]
-fn thread_cpu_ns() -> u64 {
-    use std::sync::OnceLock;
-    static START: OnceLock<std::time::Instant> = OnceLock::new();
-    START.get_or_init(std::time::Instant::now).elapsed().as_nanos() as u64
 }
 
 /// Criterion's measurement as the benchmark thread's CPU time.

@@ -24,19 +24,8 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion, SamplingM
 mod knot;
 
 use knot::*;
+use sheen_math::clock::thread_cpu_ns;
 use sheen_trace::{Mesh, Scene};
-
-/// CPU time of the calling thread in nanoseconds: the first field of
-/// `/proc/thread-self/schedstat`; wall time where that cannot be read.
-fn thread_cpu_ns() -> u64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse().ok()))
-        .unwrap_or_else(|| {
-            static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
-            START.get_or_init(std::time::Instant::now).elapsed().as_nanos() as u64
-        })
-}
 
 struct CpuTime;
 
