@@ -613,7 +613,7 @@ impl BucketSampler {
             let k = covered.trailing_zeros() as usize;
             covered &= covered - 1;
             let idx = index(&self.region, start + k);
-            let at = self.region.positions[idx];
+            let at = self.region.position(idx);
             let mut p = match motion.times.len() {
                 0 => motion.corners[0],
                 _ => {
@@ -876,11 +876,19 @@ impl BucketSampler {
         cells: Cells,
         grid: &ShadedGrid,
     ) {
-        let [(a, sa), (b, sb)] = ab;
-        // Both shadings are anchored at the quad's first corner.
-        let origin = sa.origin;
+        let width = (cells.x1 - cells.x0 + 1) as usize;
+        if width <= LANES {
+            // A box no wider than the lanes (most micropolygons): one step
+            // per row over the whole box costs less than finding the
+            // polygon's span in each row, and tests a superset of the
+            // span's samples with the same exact test, so the same hits.
+            for gy in cells.y0..=cells.y1 {
+                let first = self.region.index_of_cell(cells.x0, gy);
+                self.quad_lanes::<SMOOTH>(ab, first, first + width, grid);
+            }
+            return;
+        }
         let (xs, ys) = (self.region.xs, self.region.ys as f32);
-        let (near, far) = (self.near, self.far);
         let spans = RowSpans::new(quad);
         for gy in cells.y0..=cells.y1 {
             let Some((lo, hi)) = spans.span(gy as f32 / ys, (gy + 1) as f32 / ys) else { continue };
@@ -891,36 +899,53 @@ impl BucketSampler {
             let first = self.region.index_of_cell(c0, gy);
             let end = first + (c1 - c0) as usize + 1;
             for start in (first..end).step_by(LANES) {
-                let lanes = |v: &[f32]| -> [f32; LANES] { std::array::from_fn(|k| v[start + k]) };
-                let (x, y, oz) =
-                    (lanes(&self.region.in_cells.x), lanes(&self.region.in_cells.y), lanes(&self.opaque_z));
-                let mut z = [0.0f32; LANES];
-                let mut on_a = [false; LANES];
-                let mut passed = 0u32;
-                for k in 0..LANES {
-                    // The same expressions, in the same order, as the
-                    // one-sample path: the same bits.
-                    let side_a = a.edges[2].inside(x[k], y[k]);
-                    let inside = if side_a {
-                        a.edges[0].inside(x[k], y[k]) & a.edges[1].inside(x[k], y[k])
-                    } else {
-                        b.edges[1].inside(x[k], y[k]) & b.edges[2].inside(x[k], y[k])
-                    };
-                    let za = sa.z + (x[k] - origin[0]) * sa.dz[0] + (y[k] - origin[1]) * sa.dz[1];
-                    let zb = sb.z + (x[k] - origin[0]) * sb.dz[0] + (y[k] - origin[1]) * sb.dz[1];
-                    let zk = if side_a { za } else { zb };
-                    let keep = inside & (zk >= near) & (zk <= far) & (zk <= oz[k]) & (start + k < end);
-                    z[k] = zk;
-                    on_a[k] = side_a;
-                    passed |= (keep as u32) << k;
-                }
-                while passed != 0 {
-                    let k = passed.trailing_zeros() as usize;
-                    passed &= passed - 1;
-                    let sh = if on_a[k] { sa } else { sb };
-                    self.sample_at_depth::<SMOOTH>(start + k, [x[k], y[k]], z[k], sh, grid);
-                }
+                self.quad_lanes::<SMOOTH>(ab, start, end, grid);
             }
+        }
+    }
+
+    /// The `LANES` samples from `start` (those before `end`) against the
+    /// convex quad of triangles `ab`: [`BucketSampler::sample_quad_lanes`]'
+    /// step.
+    #[inline(always)]
+    fn quad_lanes<const SMOOTH: bool>(
+        &mut self,
+        [(a, sa), (b, sb)]: [(&Triangle, &Shading); 2],
+        start: usize,
+        end: usize,
+        grid: &ShadedGrid,
+    ) {
+        // Both shadings are anchored at the quad's first corner.
+        let origin = sa.origin;
+        let (near, far) = (self.near, self.far);
+        let lanes = |v: &[f32]| -> [f32; LANES] { std::array::from_fn(|k| v[start + k]) };
+        let (x, y, oz) =
+            (lanes(&self.region.in_cells.x), lanes(&self.region.in_cells.y), lanes(&self.opaque_z));
+        let mut z = [0.0f32; LANES];
+        let mut on_a = [false; LANES];
+        let mut passed = 0u32;
+        for k in 0..LANES {
+            // The same expressions, in the same order, as the one-sample
+            // path: the same bits.
+            let side_a = a.edges[2].inside(x[k], y[k]);
+            let inside = if side_a {
+                a.edges[0].inside(x[k], y[k]) & a.edges[1].inside(x[k], y[k])
+            } else {
+                b.edges[1].inside(x[k], y[k]) & b.edges[2].inside(x[k], y[k])
+            };
+            let za = sa.z + (x[k] - origin[0]) * sa.dz[0] + (y[k] - origin[1]) * sa.dz[1];
+            let zb = sb.z + (x[k] - origin[0]) * sb.dz[0] + (y[k] - origin[1]) * sb.dz[1];
+            let zk = if side_a { za } else { zb };
+            let keep = inside & (zk >= near) & (zk <= far) & (zk <= oz[k]) & (start + k < end);
+            z[k] = zk;
+            on_a[k] = side_a;
+            passed |= (keep as u32) << k;
+        }
+        while passed != 0 {
+            let k = passed.trailing_zeros() as usize;
+            passed &= passed - 1;
+            let sh = if on_a[k] { sa } else { sb };
+            self.sample_at_depth::<SMOOTH>(start + k, [x[k], y[k]], z[k], sh, grid);
         }
     }
 
@@ -961,7 +986,7 @@ impl BucketSampler {
             }
             let row = self.region.index_of_cell(c0, gy);
             for idx in row..=row + (c1 - c0) as usize {
-                let [x, y] = self.region.positions[idx];
+                let [x, y] = self.region.position(idx);
                 f(self, idx, x, y);
             }
         }
@@ -1104,7 +1129,17 @@ impl BucketSampler {
         let a = self.outputs.aov_floats;
         let zt = self.settings.map_or([1.0; 3], |s| s.z_threshold);
         let opaque_counts = zt.iter().all(|&t| t <= 1.0);
-        for idx in 0..self.region.len() {
+        let n = self.region.len();
+        if self.pool.is_empty() && a == 0 && !self.outputs.depth {
+            // Only opaque surfaces and colour alone, as in most buckets:
+            // each sample is its opaque surface or nothing, in one pass
+            // with no branch per sample.
+            let (z, rgba) = (&self.opaque_z[..n], &self.opaque_rgba[..n]);
+            self.resolved
+                .extend(z.iter().zip(rgba).map(|(&z, &c)| if z < f32::INFINITY { c } else { [0.0; 4] }));
+            return;
+        }
+        for idx in 0..n {
             let oz = self.opaque_z[idx];
             let seen = oz < f32::INFINITY;
             let (okey, opaque) =
@@ -1736,7 +1771,7 @@ mod tests {
                     }
                 };
                 let c = [0, 4, 24, 20].map(|k| place(g.pos[k], moved[k]));
-                let [x, y] = sampler.region.positions[i];
+                let [x, y] = sampler.region.position(i);
                 let quad = Triangle::new(c[0], c[1], c[2]).zip(Triangle::new(c[0], c[2], c[3]));
                 let (a, b) = quad.unwrap();
                 // Away from the outline, where edges of inner

@@ -49,9 +49,9 @@ pub(crate) struct SampleRegion {
     gh: i32,
     /// The pixels whose samples these are.
     rect: PixelRect,
-    pub(super) positions: Vec<[f32; 2]>,
-    /// In the cells' order, each sample's x, y (and time and lens point,
-    /// when the frame has them), for tests of several samples at once.
+    /// In the cells' order, each sample's raster x, y (and time and lens
+    /// point, when the frame has them), for tests of several samples at
+    /// once.
     pub(super) in_cells: SampleLanes,
     /// The raster box of the region's pixels, grown by a pixel: a box
     /// outside it meets no sample.
@@ -90,11 +90,14 @@ pub(crate) struct SampleLanes {
 }
 
 impl SampleLanes {
-    /// Fills the lanes from the samples `order` picks.
+    /// Fills the lanes from the samples `order` picks (their positions
+    /// too when `positions`; the region's own cell-order lanes hold them
+    /// already).
     fn fill(
         &mut self,
         order: impl Iterator<Item = usize> + Clone,
         region: &SampleRegion,
+        positions: bool,
         time: bool,
         lens: bool,
     ) {
@@ -103,8 +106,10 @@ impl SampleLanes {
             v.extend(values);
             v.extend(std::iter::repeat_n(value, SAMPLE_PAD));
         };
-        pad(&mut self.x, f32::NAN, &mut order.clone().map(|i| region.positions[i][0]));
-        pad(&mut self.y, f32::NAN, &mut order.clone().map(|i| region.positions[i][1]));
+        if positions {
+            pad(&mut self.x, f32::NAN, &mut order.clone().map(|i| region.position(i)[0]));
+            pad(&mut self.y, f32::NAN, &mut order.clone().map(|i| region.position(i)[1]));
+        }
         self.t.clear();
         self.lens_x.clear();
         self.lens_y.clear();
@@ -138,7 +143,6 @@ impl SampleRegion {
             gw: pixels.width() as i32 * xs,
             gh: pixels.height() as i32 * ys,
             rect: pixels,
-            positions: std::mem::take(&mut self.positions),
             in_cells: std::mem::take(&mut self.in_cells),
             reach: [
                 pixels.x0 as f32 - 1.0,
@@ -156,42 +160,58 @@ impl SampleRegion {
         };
         self.by_time.clear();
         self.stratum_of.clear();
-        self.positions.clear();
         self.sub.clear();
         self.times.clear();
         self.lens.clear();
         let l = LATTICE as i32;
         let scale = (1.0 / (l * xs) as f32, 1.0 / (l * ys) as f32);
         let n = (self.gw * self.gh) as usize;
-        self.positions.resize(n, [0.0; 2]);
+        let gw = self.gw as usize;
         self.sub.resize(n, [0; 2]);
+        let lanes = &mut self.in_cells;
+        for (v, pad) in [(&mut lanes.x, f32::NAN), (&mut lanes.y, f32::NAN)] {
+            v.clear();
+            v.resize(n, 0.0);
+            v.extend(std::iter::repeat_n(pad, SAMPLE_PAD));
+        }
+        lanes.t.clear();
+        lanes.lens_x.clear();
+        lanes.lens_y.clear();
         // Pixel by pixel (one hash each, one mix for every two samples),
-        // into the cells' row-by-row order.
+        // into the cells' row-by-row order; written once, straight into
+        // every array that holds them (this runs for every sample of every
+        // bucket).
+        let mut i0 = 0;
         for py in pixels.y0..pixels.y1 {
             for px in pixels.x0..pixels.x1 {
                 let pixel = rng::hash(px, py, 0, rng::SAMPLE_SEED);
                 let mut bits = 0;
-                for k in 0..xs * ys {
-                    let (qx, qy) = if jitter {
-                        if k % 2 == 0 {
-                            bits = rng::lattice_bits(pixel, (k / 2) as u32);
-                        }
-                        let q = bits >> (16 * (k % 2));
-                        (2 * (q & 0xff) + 1, 2 * ((q >> 8) & 0xff) + 1)
-                    } else {
-                        (LATTICE / 2, LATTICE / 2)
-                    };
-                    let (a, b) = (k % xs, k / xs);
-                    let (sx, sy) = (a * l + qx as i32, b * l + qy as i32);
-                    let i = self.index_of_cell(px * xs + a, py * ys + b);
-                    self.sub[i] = [sx as u16, sy as u16];
-                    self.positions[i] = [px as f32 + sx as f32 * scale.0, py as f32 + sy as f32 * scale.1];
+                let mut k = 0u32;
+                for b in 0..ys {
+                    let cells = i0 + b as usize * gw..i0 + b as usize * gw + xs as usize;
+                    let (sub, x, y) =
+                        (&mut self.sub[cells.clone()], &mut lanes.x[cells.clone()], &mut lanes.y[cells]);
+                    for (a, ((sub, x), y)) in (0..xs).zip(sub.iter_mut().zip(x).zip(y)) {
+                        let (qx, qy) = if jitter {
+                            if k % 2 == 0 {
+                                bits = rng::lattice_bits(pixel, k / 2);
+                            }
+                            let q = bits >> (16 * (k % 2));
+                            (2 * (q & 0xff) + 1, 2 * ((q >> 8) & 0xff) + 1)
+                        } else {
+                            (LATTICE / 2, LATTICE / 2)
+                        };
+                        k += 1;
+                        let (sx, sy) = (a * l + qx as i32, b * l + qy as i32);
+                        *sub = [sx as u16, sy as u16];
+                        *x = px as f32 + sx as f32 * scale.0;
+                        *y = py as f32 + sy as f32 * scale.1;
+                    }
                 }
+                i0 += xs as usize;
             }
+            i0 += (ys as usize - 1) * gw;
         }
-        let mut cells = std::mem::take(&mut self.in_cells);
-        cells.fill(0..n, self, false, false);
-        self.in_cells = cells;
     }
 
     /// Gives every sample of the region a time in `shutter` (when it
@@ -251,16 +271,16 @@ impl SampleRegion {
             }
         }
         let time = shutter.is_some();
-        let mut lanes = std::mem::take(&mut self.in_cells);
-        lanes.fill(0..n, self, time, lens);
-        self.in_cells = lanes;
         let mut lanes = std::mem::take(&mut self.in_stratum);
-        lanes.fill(self.by_time.iter().map(|&i| i as usize), self, time, lens);
+        lanes.fill(self.by_time.iter().map(|&i| i as usize), self, true, time, lens);
         self.in_stratum = lanes;
+        let mut lanes = std::mem::take(&mut self.in_cells);
+        lanes.fill(0..n, self, false, time, lens);
+        self.in_cells = lanes;
     }
 
     pub(crate) fn len(&self) -> usize {
-        self.positions.len()
+        self.sub.len()
     }
 
     /// Time strata: the samples a pixel has (one in each stratum).
@@ -352,7 +372,7 @@ impl SampleRegion {
     /// The raster position of sample `i`.
     #[inline]
     pub(crate) fn position(&self, i: usize) -> [f32; 2] {
-        self.positions[i]
+        [self.in_cells.x[i], self.in_cells.y[i]]
     }
 
     /// The sample index of cell (gx, gy), which must be in the region.
@@ -404,7 +424,7 @@ impl SampleRegion {
         for gy in y0..=y1 {
             for gx in x0..=x1 {
                 let i = self.index_of_cell(gx, gy);
-                let [x, y] = self.positions[i];
+                let [x, y] = self.position(i);
                 let d = (x - cx) * (x - cx) + (y - cy) * (y - cy);
                 if best.is_none_or(|(bd, _)| d < bd) {
                     best = Some((d, i));
