@@ -617,12 +617,12 @@ impl BucketSampler {
             let mut p = match motion.times.len() {
                 0 => motion.corners[0],
                 _ => {
-                    let (a, b, f) = bracket(motion.times, self.region.times[idx]);
+                    let (a, b, f) = bracket(motion.times, self.region.time(idx));
                     std::array::from_fn(|c| lerp3(motion.corners[a][c], motion.corners[b][c], f))
                 }
             };
             if let Some(lens) = &motion.lens {
-                let l = self.region.lens[idx];
+                let l = self.region.lens_point(idx);
                 p = p.map(|q| lens.shift(q, l));
             }
             self.sample_moved(idx, at, &p, corners, key, grid);
@@ -1010,7 +1010,7 @@ impl BucketSampler {
     /// A sample inside a triangle at depth z within the clipping planes:
     /// compared with the sample's opaque surface, its colour found, and
     /// the hit recorded.
-    #[inline]
+    #[inline(always)]
     fn sample_at_depth<const SMOOTH: bool>(
         &mut self,
         idx: usize,
@@ -1055,7 +1055,7 @@ impl BucketSampler {
     }
 
     /// Records a hit nearer than the sample's opaque surface.
-    #[inline]
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn hit(
         &mut self,
@@ -1762,11 +1762,11 @@ mod tests {
                 }
                 // Where the grid's outline is at this sample's time (and
                 // through its lens point).
-                let t = sampler.region.times[i];
+                let t = sampler.region.time(i);
                 let place = |p: [f32; 3], q: [f32; 3]| {
                     let v = lerp3(p, q, t);
                     match &lens {
-                        Some(l) => l.shift(v, sampler.region.lens[i]),
+                        Some(l) => l.shift(v, sampler.region.lens_point(i)),
                         None => v,
                     }
                 };

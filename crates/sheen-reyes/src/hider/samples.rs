@@ -59,10 +59,6 @@ pub(crate) struct SampleRegion {
     /// Per sample, its position within its pixel in lattice steps
     /// (0..LATTICE·xs, 0..LATTICE·ys).
     sub: Vec<[u16; 2]>,
-    /// Per sample, when the frame has motion blur: its time.
-    pub(super) times: Vec<f32>,
-    /// Per sample, under depth of field: its point on the unit lens disc.
-    pub(super) lens: Vec<[f32; 2]>,
     /// With motion blur: the shutter, and for each time stratum (each
     /// pixel has one sample in each) every pixel's sample in it, stratum
     /// by stratum, pixels row by row.
@@ -87,40 +83,6 @@ pub(crate) struct SampleLanes {
     /// Empty without depth of field.
     pub lens_x: Vec<f32>,
     pub lens_y: Vec<f32>,
-}
-
-impl SampleLanes {
-    /// Fills the lanes from the samples `order` picks (their positions
-    /// too when `positions`; the region's own cell-order lanes hold them
-    /// already).
-    fn fill(
-        &mut self,
-        order: impl Iterator<Item = usize> + Clone,
-        region: &SampleRegion,
-        positions: bool,
-        time: bool,
-        lens: bool,
-    ) {
-        let pad = |v: &mut Vec<f32>, value: f32, values: &mut dyn Iterator<Item = f32>| {
-            v.clear();
-            v.extend(values);
-            v.extend(std::iter::repeat_n(value, SAMPLE_PAD));
-        };
-        if positions {
-            pad(&mut self.x, f32::NAN, &mut order.clone().map(|i| region.position(i)[0]));
-            pad(&mut self.y, f32::NAN, &mut order.clone().map(|i| region.position(i)[1]));
-        }
-        self.t.clear();
-        self.lens_x.clear();
-        self.lens_y.clear();
-        if time {
-            pad(&mut self.t, f32::NAN, &mut order.clone().map(|i| region.times[i]));
-        }
-        if lens {
-            pad(&mut self.lens_x, 0.0, &mut order.clone().map(|i| region.lens[i][0]));
-            pad(&mut self.lens_y, 0.0, &mut order.map(|i| region.lens[i][1]));
-        }
-    }
 }
 
 impl SampleRegion {
@@ -151,8 +113,6 @@ impl SampleRegion {
                 pixels.y1 as f32 + 1.0,
             ],
             sub: std::mem::take(&mut self.sub),
-            times: std::mem::take(&mut self.times),
-            lens: std::mem::take(&mut self.lens),
             shutter: None,
             by_time: std::mem::take(&mut self.by_time),
             stratum_of: std::mem::take(&mut self.stratum_of),
@@ -161,8 +121,6 @@ impl SampleRegion {
         self.by_time.clear();
         self.stratum_of.clear();
         self.sub.clear();
-        self.times.clear();
-        self.lens.clear();
         let l = LATTICE as i32;
         let scale = (1.0 / (l * xs) as f32, 1.0 / (l * ys) as f32);
         let n = (self.gw * self.gh) as usize;
@@ -217,41 +175,65 @@ impl SampleRegion {
     /// Gives every sample of the region a time in `shutter` (when it
     /// opens) and a lens position (when `lens`): sample k of a pixel takes
     /// time stratum π(k) and lens stratum σ(k) of its xs·ys strata, π and σ
-    /// being permutations drawn from the pixel.
+    /// being permutations drawn from the pixel. Each value is written once,
+    /// straight into the lanes of both orders.
     pub(super) fn set_times_and_lens(&mut self, shutter: Option<(f32, f32)>, lens: bool) {
         let n = self.len();
         let (xs, ys) = (self.xs, self.ys);
         let count = (xs * ys) as usize;
-        if shutter.is_some() {
-            self.times.resize(n, 0.0);
+        let gw = self.gw as usize;
+        self.shutter = shutter;
+        let padded = |v: &mut Vec<f32>, on: bool, pad: f32| {
+            v.clear();
+            if on {
+                v.resize(n, 0.0);
+                v.extend(std::iter::repeat_n(pad, SAMPLE_PAD));
+            }
+        };
+        let time = shutter.is_some();
+        let (cells, strata) = (&mut self.in_cells, &mut self.in_stratum);
+        padded(&mut cells.t, time, f32::NAN);
+        padded(&mut cells.lens_x, lens, 0.0);
+        padded(&mut cells.lens_y, lens, 0.0);
+        // The stratum order exists only with times.
+        padded(&mut strata.x, time, f32::NAN);
+        padded(&mut strata.y, time, f32::NAN);
+        padded(&mut strata.t, time, f32::NAN);
+        padded(&mut strata.lens_x, time && lens, 0.0);
+        padded(&mut strata.lens_y, time && lens, 0.0);
+        self.by_time.clear();
+        self.stratum_of.clear();
+        if time {
             self.by_time.resize(n, 0);
             self.stratum_of.resize(n, 0);
         }
-        self.shutter = shutter;
-        let (pw, ph) = (self.gw / xs, self.gh / ys);
-        if lens {
-            self.lens.resize(n, [0.0; 2]);
-        }
+        let pixels = (self.gw / xs * (self.gh / ys)) as usize;
         let mut perm = vec![0u32; count];
         let firsts = permutation_firsts(count);
-        // Each stratum's column and row within its pixel (no integer
-        // division per sample).
+        // Each stratum's column and row within its pixel, and its cell's
+        // place from the pixel's first cell (no integer division per
+        // sample).
         let column_row: Vec<(i32, i32)> = (0..count as i32).map(|k| (k % xs, k / xs)).collect();
+        let cell_offset: Vec<usize> = column_row.iter().map(|&(a, b)| b as usize * gw + a as usize).collect();
         let (px0, py0) = (self.gx0.div_euclid(xs), self.gy0.div_euclid(ys));
+        let mut pixel = 0;
         for py in py0..py0 + self.gh / ys {
+            let first_row = (py - py0) as usize * ys as usize * gw;
             for px in px0..px0 + self.gw / xs {
-                let cells = |k: usize| (px * xs + column_row[k].0, py * ys + column_row[k].1);
+                let first = first_row + (px - px0) as usize * xs as usize;
                 if let Some((open, close)) = shutter {
                     permutation(&mut perm, rng::hash(px, py, 1, rng::TIME_SEED), &firsts);
                     let h = rng::hash(px, py, 2, rng::TIME_SEED);
                     for (k, &stratum) in perm.iter().enumerate() {
                         let (jitter, _) = rng::pair(h, k as u32);
                         let tau = (stratum as f32 + jitter) / count as f32;
-                        let (gx, gy) = cells(k);
-                        let i = self.index_of_cell(gx, gy);
-                        self.times[i] = open + (close - open) * tau;
-                        let pixel = (py - py0) * pw + (px - px0);
-                        let offset = stratum as usize * (pw * ph) as usize + pixel as usize;
+                        let i = first + cell_offset[k];
+                        let t = open + (close - open) * tau;
+                        let offset = stratum as usize * pixels + pixel;
+                        cells.t[i] = t;
+                        strata.t[offset] = t;
+                        strata.x[offset] = cells.x[i];
+                        strata.y[offset] = cells.y[i];
                         self.by_time[offset] = i as u32;
                         self.stratum_of[i] = offset as u32;
                     }
@@ -263,20 +245,20 @@ impl SampleRegion {
                         let (jx, jy) = rng::pair(h, k as u32);
                         let (a, b) = column_row[stratum as usize];
                         let (a, b) = (a as f32, b as f32);
-                        let (gx, gy) = cells(k);
-                        let i = self.index_of_cell(gx, gy);
-                        self.lens[i] = concentric_disc((a + jx) / xs as f32, (b + jy) / ys as f32);
+                        let i = first + cell_offset[k];
+                        let [lx, ly] = concentric_disc((a + jx) / xs as f32, (b + jy) / ys as f32);
+                        cells.lens_x[i] = lx;
+                        cells.lens_y[i] = ly;
+                        if time {
+                            let offset = self.stratum_of[i] as usize;
+                            strata.lens_x[offset] = lx;
+                            strata.lens_y[offset] = ly;
+                        }
                     }
                 }
+                pixel += 1;
             }
         }
-        let time = shutter.is_some();
-        let mut lanes = std::mem::take(&mut self.in_stratum);
-        lanes.fill(self.by_time.iter().map(|&i| i as usize), self, true, time, lens);
-        self.in_stratum = lanes;
-        let mut lanes = std::mem::take(&mut self.in_cells);
-        lanes.fill(0..n, self, false, time, lens);
-        self.in_cells = lanes;
     }
 
     pub(crate) fn len(&self) -> usize {
@@ -367,6 +349,18 @@ impl SampleRegion {
     #[inline]
     pub(crate) fn sub(&self, i: usize) -> [u16; 2] {
         self.sub[i]
+    }
+
+    /// Sample `i`'s time (which it has when the frame has motion blur).
+    #[inline]
+    pub(super) fn time(&self, i: usize) -> f32 {
+        self.in_cells.t[i]
+    }
+
+    /// Sample `i`'s point on the unit lens disc (under depth of field).
+    #[inline]
+    pub(super) fn lens_point(&self, i: usize) -> [f32; 2] {
+        [self.in_cells.lens_x[i], self.in_cells.lens_y[i]]
     }
 
     /// The raster position of sample `i`.
