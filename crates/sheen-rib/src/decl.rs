@@ -162,7 +162,7 @@ pub(crate) fn parse_declaration(text: &str, with_name: bool) -> Result<(Decl, Op
         return Err(format!("`{ty_word}` is not a type, in the declaration `{text}`"));
     };
     let mut array = None;
-    if words.peek() == Some(&"[") {
+    let bracketed = |words: &mut std::iter::Peekable<std::str::SplitWhitespace<'_>>| {
         words.next();
         let n = words.next().and_then(|w| w.parse::<u32>().ok()).filter(|&n| n > 0);
         if n.is_none() || words.next() != Some("]") {
@@ -170,7 +170,10 @@ pub(crate) fn parse_declaration(text: &str, with_name: bool) -> Result<(Decl, Op
                 "the array length in the declaration `{text}` must be a positive integer in brackets"
             ));
         }
-        array = n;
+        Ok(n)
+    };
+    if words.peek() == Some(&"[") {
+        array = bracketed(&mut words)?;
     }
     let name = if with_name {
         match words.next() {
@@ -180,10 +183,20 @@ pub(crate) fn parse_declaration(text: &str, with_name: bool) -> Result<(Decl, Op
     } else {
         None
     };
+    // C's spelling, `float name[2]`, which the peers take as `float[2] name`.
+    if name.is_some() && array.is_none() && words.peek() == Some(&"[") {
+        array = bracketed(&mut words)?;
+    }
     if words.next().is_some() {
         return Err(format!("the declaration `{text}` has unexpected words at the end"));
     }
     Ok((Decl { class, ty, array, source: DeclSource::Inline }, name))
+}
+
+/// Whether an inline declaration that parsed spells its array length after
+/// the name, as C does (`float name[2]`), rather than after the type.
+pub(crate) fn array_after_name(text: &str) -> bool {
+    text.trim_end().ends_with(']')
 }
 
 /// Whether a token string carries an inline declaration (more than one word).
@@ -288,12 +301,20 @@ mod tests {
         assert_eq!(parse("constant string texname"), "constant string texname");
         assert_eq!(parse("  facevarying   int  ids "), "facevarying integer ids");
         assert_eq!(parse("vertex hpoint Pw"), "vertex hpoint Pw");
+        assert_eq!(parse("float filterwidth[2]"), "float[2] filterwidth");
+        assert_eq!(parse("uniform point p [ 3 ] "), "uniform point[3] p");
+        assert!(array_after_name("float filterwidth[2]") && !array_after_name("float[2] st"));
     }
 
     #[test]
     fn bad_declarations() {
         assert_eq!(parse("uniform flaot Kd"), "`flaot` is not a type, in the declaration `uniform flaot Kd`");
         assert_eq!(parse("uniform"), "the declaration `uniform` has no type");
+        assert_eq!(parse("float[2] a[2]"), "the declaration `float[2] a[2]` has unexpected words at the end");
+        assert_eq!(
+            parse("float a[x]"),
+            "the array length in the declaration `float a[x]` must be a positive integer in brackets"
+        );
         assert_eq!(
             parse("float[0] a"),
             "the array length in the declaration `float[0] a` must be a positive integer in brackets"

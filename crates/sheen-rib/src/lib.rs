@@ -46,6 +46,11 @@ pub use writer::RibWriter;
 use sheen_diag::{FileId, Reporter, SourceMap};
 use std::path::Path;
 
+/// Whether `word` names a RIB request (`WorldBegin`, `Sphere`, …).
+pub fn is_request(word: &str) -> bool {
+    requests::REQUESTS.iter().any(|d| d.name == word)
+}
+
 /// Reads one RIB file with a fresh [`Reader`]; `None` if it could not be
 /// read (reported).
 pub fn read_file(path: &Path, map: &SourceMap, ri: &mut dyn Ri, reporter: &dyn Reporter) -> Option<FileId> {

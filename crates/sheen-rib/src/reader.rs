@@ -5,7 +5,9 @@
 //! mistake inside one request never spills into the next: the request is
 //! reported once and dropped, and reading goes on at the next keyword.
 
-use crate::decl::{is_inline_declaration, parse_declaration, Decl, DeclSource, DeclType, Dictionary};
+use crate::decl::{
+    array_after_name, is_inline_declaration, parse_declaration, Decl, DeclSource, DeclType, Dictionary,
+};
 use crate::filter::ErrorFilter;
 use crate::lexer::{ArrayBuilder, Lexer, Token, TokenKind};
 use crate::params::{Param, ParamList, Values};
@@ -815,9 +817,10 @@ impl Reader {
                     "print" => ErrorHandler::Print,
                     "abort" => ErrorHandler::Abort,
                     "ignore" => ErrorHandler::Ignore,
+                    "printonce" => ErrorHandler::PrintOnce,
                     other => {
                         let message = format!(
-                            "unknown error handler `{other}`; expected \"print\", \"abort\" or \"ignore\""
+                            "unknown error handler `{other}`; expected \"print\", \"printonce\", \"abort\" or \"ignore\""
                         );
                         return cx.reporter.report(Diagnostic::error(message).at(loc.arg(0)));
                     }
@@ -875,7 +878,18 @@ impl Reader {
             };
             let (name, decl) = if is_inline_declaration(&token) {
                 match parse_declaration(&token, true) {
-                    Ok((decl, name)) => (name.unwrap_or_default(), Some(decl)),
+                    Ok((decl, name)) => {
+                        let name = name.unwrap_or_default();
+                        if array_after_name(&token) {
+                            reporter.report(
+                                Diagnostic::warning(format!(
+                                    "`{token}` puts the array length after the name; read as `{decl} {name}`"
+                                ))
+                                .at(token_item.span),
+                            );
+                        }
+                        (name, Some(decl))
+                    }
                     Err(message) => {
                         reporter.report(Diagnostic::error(message).at(token_item.span));
                         return None;

@@ -84,6 +84,9 @@ pub enum ErrorHandler {
     Abort,
     /// Report errors but not warnings.
     Ignore,
+    /// Report each distinct problem once (PRMan's "printonce"): a message
+    /// already reported is not repeated.
+    PrintOnce,
 }
 
 impl ErrorHandler {
@@ -92,6 +95,7 @@ impl ErrorHandler {
             ErrorHandler::Print => "print",
             ErrorHandler::Abort => "abort",
             ErrorHandler::Ignore => "ignore",
+            ErrorHandler::PrintOnce => "printonce",
         }
     }
 }

@@ -156,8 +156,23 @@ fn error_handler_ignore_keeps_warnings_quiet_and_abort_stops() {
     assert_eq!(rec.surfaces, ["fail"]);
     let (rec, diags) = read("ErrorHandler \"stop\" Surface \"a\"", false);
     assert_eq!((rec.handlers.len(), rec.surfaces.len()), (0, 1));
-    assert!(diags
-        .starts_with("error: unknown error handler `stop`; expected \"print\", \"abort\" or \"ignore\"\n"));
+    assert!(diags.starts_with(
+        "error: unknown error handler `stop`; expected \"print\", \"printonce\", \"abort\" or \"ignore\"\n"
+    ));
+}
+
+/// PRMan's "printonce": each distinct message once, however often the
+/// problem comes back.
+#[test]
+fn error_handler_printonce_reports_each_message_once() {
+    let (rec, diags) = read("ErrorHandler \"printonce\" Sphre 1\nSphre 2\nSides \"x\"\nSides \"x\"", false);
+    assert_eq!(rec.handlers, vec![ErrorHandler::PrintOnce]);
+    assert_eq!(diags.matches("warning: unknown request `Sphre`").count(), 1, "{diags}");
+    assert_eq!(diags.matches("error: `Sides` expects an integer").count(), 1, "{diags}");
+    assert!(diags.contains("--> t.rib:1:26"), "{diags}");
+    // Under "print" both are reported.
+    let (_, diags) = read("Sides \"x\"\nSides \"x\"", false);
+    assert_eq!(diags.matches("error: `Sides` expects an integer").count(), 2, "{diags}");
 }
 
 #[test]

@@ -28,6 +28,20 @@ impl Scene<'_> {
         .ok()
     }
 
+    /// A wrap mode (positional argument `arg`): "periodic" (true) or
+    /// "nonperiodic"; "nowrap", which some exporters write and the peers
+    /// read as "nonperiodic", is taken so with a warning.
+    fn wrap_mode(&self, request: &str, arg: usize, mode: &str, at: Loc) -> Option<bool> {
+        if mode == "nowrap" {
+            self.warn(
+                format!("`{request}` wrap `nowrap` is not RenderMan's; read as \"nonperiodic\""),
+                at.arg(arg),
+            );
+            return Some(false);
+        }
+        self.checked(wrap(request, arg, mode), at)
+    }
+
     pub(crate) fn make_quadric(
         &mut self,
         request: &'static str,
@@ -268,8 +282,8 @@ impl Scene<'_> {
     ) -> Option<Geometry> {
         const R: &str = "PatchMesh";
         let kind = self.checked(patch_kind(R, kind), at)?;
-        let uperiodic = self.checked(wrap(R, 2, uwrap), at)?;
-        let vperiodic = self.checked(wrap(R, 4, vwrap), at)?;
+        let uperiodic = self.wrap_mode(R, 2, uwrap, at)?;
+        let vperiodic = self.wrap_mode(R, 4, vwrap, at)?;
         let (ub, vb) = self.state.attributes.basis;
         let (nupatch, nuvary) = self.checked(mesh_patches(kind, "u", (1, nu), uperiodic, ub.step), at)?;
         let (nvpatch, nvvary) = self.checked(mesh_patches(kind, "v", (3, nv), vperiodic, vb.step), at)?;
@@ -411,7 +425,7 @@ impl Scene<'_> {
                 return None;
             }
         };
-        let periodic = self.checked(self::wrap(R, 2, wrap), at)?;
+        let periodic = self.wrap_mode(R, 2, wrap, at)?;
         let step = self.state.attributes.basis.1.step;
         let nverts = self.checked(curve_sizes(nvertices, cubic, periodic, step), at)?;
         let segments: u64 = nverts.iter().map(|&n| curve_segments(n as u64, cubic, periodic, step)).sum();

@@ -430,8 +430,21 @@ impl Scene<'_> {
     }
 
     pub(crate) fn add_display(&mut self, name: &str, driver: &str, mode: &str, params: &ParamList, at: Loc) {
-        if !self.option_allowed("Display", at) || self.refused_in_motion("Display", at) {
+        if self.refused_in_motion("Display", at) {
             return;
+        }
+        // An option, so it belongs before `WorldBegin`; but peers take it
+        // inside the world too and give the frame that display, as Sheen
+        // does, with a warning.
+        let in_world = self.blocks.iter().find(|b| b.kind == BlockKind::World).map(|b| b.begin);
+        if let Some(begin) = in_world {
+            self.reporter.report(
+                Diagnostic::warning(
+                    "`Display` is an option and belongs before `WorldBegin`; it applies to this frame all the same",
+                )
+                .at(at.request)
+                .with_secondary(begin, "the world block begins here"),
+            );
         }
         let (add, file) = match name.strip_prefix('+') {
             Some(rest) => (true, rest),
@@ -472,7 +485,10 @@ impl Scene<'_> {
                 self.error(format!("`Display` `{}` needs {needs}", p.name), p.value_span);
             }
         }
-        let displays = &mut self.options.options.displays;
+        let displays = match (&mut self.world, in_world) {
+            (Some(w), Some(_)) => &mut w.frame.options.displays,
+            _ => &mut self.options.options.displays,
+        };
         if !add {
             displays.clear();
         }

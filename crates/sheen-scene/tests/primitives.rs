@@ -557,3 +557,26 @@ fn geometry_teapot_is_the_utah_teapot_in_bezier_patch_meshes() {
         "{diags}"
     );
 }
+
+/// "nowrap", which some exporters write for a wrap mode, is read as the
+/// peers read it — "nonperiodic" — with a warning, and the mesh is kept.
+#[test]
+fn a_nowrap_patch_mesh_is_read_as_nonperiodic_with_a_warning() {
+    let (frames, diags) =
+        run("WorldBegin\nPatchMesh \"bilinear\" 2 \"nowrap\" 2 \"nonperiodic\" \"P\" [0 0 0 1 0 0 0 1 0 1 1 0]\nWorldEnd\n");
+    assert_eq!(
+        diags,
+        "warning: `PatchMesh` wrap `nowrap` is not RenderMan's; read as \"nonperiodic\"
+  --> t.rib:2:24
+  |
+2 | PatchMesh \"bilinear\" 2 \"nowrap\" 2 \"nonperiodic\" \"P\" [0 0 0 1 0 0 0 1 0 1 1 0]
+  |                        ^^^^^^^^
+
+"
+    );
+    assert_eq!(frames[0].primitives.len(), 1);
+    let same = geometry(
+        "PatchMesh \"bilinear\" 2 \"nonperiodic\" 2 \"nonperiodic\" \"P\" [0 0 0 1 0 0 0 1 0 1 1 0]",
+    );
+    assert_eq!(format!("{:?}", frames[0].primitives[0].geometry), format!("{same:?}"));
+}

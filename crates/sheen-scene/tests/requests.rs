@@ -262,6 +262,57 @@ fn an_imager_inside_the_world_applies_to_its_frame_with_a_warning() {
     assert_eq!(frames[0].options.imager.as_ref().map(|i| i.program.name.as_str()), Some("background"));
 }
 
+/// The same for `Display`: peers give the frame a display set inside the
+/// world; so does Sheen, with a warning (it was an error, and the frame
+/// kept its earlier display).
+#[test]
+fn a_display_inside_the_world_applies_to_its_frame_with_a_warning() {
+    let (frames, diags) = run(
+        "Display \"a.tif\" \"file\" \"rgba\"\nWorldBegin\nDisplay \"b.tif\" \"file\" \"rgb\"\nWorldEnd\n",
+    );
+    assert_eq!(
+        diags,
+        "warning: `Display` is an option and belongs before `WorldBegin`; it applies to this frame all the same
+  --> t.rib:3:1
+  |
+2 | WorldBegin
+  | ---------- the world block begins here
+3 | Display \"b.tif\" \"file\" \"rgb\"
+  | ^^^^^^^
+
+"
+    );
+    let names: Vec<(&str, &str)> =
+        frames[0].options.displays.iter().map(|d| (d.name.as_str(), d.mode.as_str())).collect();
+    assert_eq!(names, [("b.tif", "rgb")]);
+    // `+` adds to the frame's displays instead.
+    let (frames, _) =
+        run("Display \"a.tif\" \"file\" \"rgba\" WorldBegin Display \"+b.tif\" \"file\" \"rgb\" WorldEnd");
+    let names: Vec<&str> = frames[0].options.displays.iter().map(|d| d.name.as_str()).collect();
+    assert_eq!(names, ["a.tif", "b.tif"]);
+}
+
+/// C's spelling of an array declaration, which the peers read, is read
+/// the same with a warning.
+#[test]
+fn an_array_length_after_the_name_is_read_with_a_warning() {
+    let (frames, diags) =
+        run("WorldBegin\nAttribute \"user\" \"float filterwidth[2]\" [1 2]\nSphere 1 -1 1 360\nWorldEnd\n");
+    assert_eq!(
+        diags,
+        "warning: `float filterwidth[2]` puts the array length after the name; read as `float[2] filterwidth`
+  --> t.rib:2:18
+  |
+2 | Attribute \"user\" \"float filterwidth[2]\" [1 2]
+  |                  ^^^^^^^^^^^^^^^^^^^^^^
+
+"
+    );
+    let user = &frames[0].primitives[0].attributes.user;
+    let value = user.iter().find(|(n, _)| n == "user:filterwidth").map(|(_, v)| format!("{v:?}"));
+    assert_eq!(value, Some(format!("{:?}", ParamValue::Floats(vec![1.0, 2.0]))));
+}
+
 #[test]
 fn the_background_imager_takes_prmans_color_and_alpha() {
     // RenderMan for Maya writes PRMan's parameter names; RSL cannot call a

@@ -304,18 +304,118 @@ fn read_rib(map: &SourceMap, reporter: &dyn Reporter, file: &str, ri: &mut dyn s
 }
 
 fn check(map: &SourceMap, reporter: &StderrReporter, file: &Path, flags: &CompilerFlags) {
-    let is_rib = file.extension().is_some_and(|e| e.eq_ignore_ascii_case("rib"));
-    if is_rib {
+    if holds_rib(file) {
+        check_rib(map, reporter, file);
+    } else {
+        compile_file(map, reporter, file, flags);
+    }
+}
+
+/// Whether `path` holds RIB rather than RSL, by what is in it before what
+/// it is called: gzip's magic number or binary RIB's encoded bytes, the
+/// `##RenderMan` header, or a RIB request as the first word after any
+/// comments. A file that cannot be read goes by its extension (the reader
+/// then reports it).
+fn holds_rib(path: &Path) -> bool {
+    let by_name = {
+        let name = path.to_string_lossy().to_ascii_lowercase();
+        name.ends_with(".rib") || name.ends_with(".rib.gz") || name.ends_with(".ribz")
+    };
+    let mut head = Vec::new();
+    match std::fs::File::open(path) {
+        Ok(f) => {
+            if f.take(4096).read_to_end(&mut head).is_err() {
+                return by_name;
+            }
+        }
+        Err(_) => return by_name,
+    }
+    if head.starts_with(&[0x1f, 0x8b]) || head.starts_with(b"##RenderMan") {
+        return true;
+    }
+    let text = String::from_utf8_lossy(&head);
+    let mut rest = text.as_ref();
+    loop {
+        rest = rest.trim_start();
+        if rest.starts_with('#') || rest.starts_with("//") {
+            // A RIB comment, or a preprocessor line or comment of RSL.
+            rest = rest.find('\n').map_or("", |e| &rest[e..]);
+        } else if let Some(body) = rest.strip_prefix("/*") {
+            rest = body.find("*/").map_or("", |e| &body[e + 2..]);
+        } else {
+            break;
+        }
+    }
+    match rest.bytes().next() {
+        // Binary RIB: every encoded token starts with a byte of 0x80 or more.
+        Some(b) if b >= 0x80 => true,
+        Some(_) => {
+            let word: String = rest.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+            if sheen_rib::is_request(&word) {
+                true
+            } else {
+                by_name && word.is_empty()
+            }
+        }
+        None => by_name,
+    }
+}
+
+/// `sheen check` on a RIB file. A file with no world block whose requests
+/// need one — an archive meant for `ReadArchive` — is checked as if read
+/// inside a world block, with a note that says so.
+fn check_rib(map: &SourceMap, reporter: &StderrReporter, file: &Path) {
+    let name = file.to_string_lossy();
+    let check = |reporter: &dyn Reporter, archive: Option<sheen_diag::Span>| {
         let mut loader = FileShaderLoader::from_env();
         let mut sink = DiscardFrames;
         // Files that cannot be found are warnings here, errors in a render.
         let mut scene = Scene::new(map, reporter, &mut loader, &mut sink).checking();
-        if read_rib(map, reporter, &file.to_string_lossy(), &mut scene) {
+        let at = archive.map(|span| (span, [span]));
+        let loc = at.as_ref().map(|(request, args)| sheen_rib::Loc { request: *request, args });
+        if let Some(loc) = loc {
+            sheen_rib::Ri::world_begin(&mut scene, loc);
+        }
+        let read = read_rib(map, reporter, &name, &mut scene);
+        if let (Some(loc), true) = (loc, read) {
+            sheen_rib::Ri::world_end(&mut scene, loc);
+        }
+        if read {
             scene.finish();
         }
-    } else {
-        compile_file(map, reporter, file, flags);
+    };
+    let first = sheen_diag::CollectingReporter::default();
+    check(&first, None);
+    let found = first.take();
+    let needs_world =
+        found.iter().any(|d| d.is_error() && d.message.ends_with("outside a world block is ignored"));
+    let archive = needs_world
+        .then(|| found.iter().find_map(|d| d.primary.as_ref().map(|(span, _)| span.file)))
+        .flatten();
+    match archive {
+        Some(file_id) if !has_world_block(map, &name) => {
+            let start = sheen_diag::Span::new(file_id, 0, 0);
+            reporter.report(
+                Diagnostic::note_only(
+                    "this file has no world block: checked as an archive, as if `ReadArchive` read it inside one",
+                )
+                .at(start),
+            );
+            check(reporter, Some(start));
+        }
+        _ => found.into_iter().for_each(|d| reporter.report(d)),
     }
+}
+
+/// Whether the RIB stream in `file` opens or closes a world block or a
+/// frame anywhere (read again, quietly: only for files that look like
+/// archives).
+fn has_world_block(map: &SourceMap, file: &str) -> bool {
+    let quiet = sheen_diag::CollectingReporter::default();
+    let mut writer = sheen_rib::RibWriter::default();
+    read_rib(map, &quiet, file, &mut writer);
+    let blocks = ["WorldBegin", "WorldEnd", "FrameBegin", "FrameEnd"];
+    writer.text.lines().any(|l| blocks.iter().any(|b| l.split_whitespace().next() == Some(b)))
 }
 
 /// Compiles a .sl file, reporting every diagnostic.

@@ -176,6 +176,47 @@ fn check_reports_every_problem_and_renders_nothing() {
     assert!(!dir.join("out.png").exists());
 }
 
+/// A file of geometry with no world block — an archive, meant for
+/// `ReadArchive` — is checked as if read inside a world block, with one
+/// note that says so; a scene that merely lost its `WorldBegin` is not.
+#[test]
+fn check_reads_an_archive_as_if_inside_a_world_block() {
+    let dir = scratch("archive");
+    std::fs::write(
+        dir.join("a.rib"),
+        "AttributeBegin\nColor 1 0 0\nSphere 1 -1 1 360\nAttributeEnd\nSides 3\n",
+    )
+    .unwrap();
+    let o = sheen(&dir, &["check", "a.rib"]);
+    assert_eq!(
+        stderr(&o),
+        "note: this file has no world block: checked as an archive, as if `ReadArchive` read it inside one
+  --> a.rib:1:1
+  |
+1 | AttributeBegin
+  | ^
+
+error: `Sides` must be 1 or 2, not 3
+  --> a.rib:5:7
+  |
+5 | Sides 3
+  |       ^
+
+1 error, 0 warnings
+"
+    );
+    assert_eq!(o.status.code(), Some(1));
+    std::fs::write(dir.join("lost.rib"), "Format 8 8 1\nSphere 1 -1 1 360\nWorldEnd\n").unwrap();
+    let o = sheen(&dir, &["check", "lost.rib"]);
+    assert!(
+        stderr(&o).starts_with("error: `Sphere` outside a world block is ignored\n  --> lost.rib:2:1\n"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn macros_given_with_d_are_defined_before_the_file() {
     let dir = scratch("defines");

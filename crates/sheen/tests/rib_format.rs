@@ -152,3 +152,39 @@ fn what_can_be_read_is_printed_and_the_rest_is_an_error() {
     assert!(err.ends_with("2 errors, 0 warnings\n"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `sheen check` tells RIB from RSL by what a file holds before what it is
+/// called: the gzip twin, the binary twin and the ASCII scene are checked
+/// as RIB under any name (they were read as RSL: "binary data, not RSL
+/// source"), and a shader stays a shader under a name that says nothing.
+#[test]
+fn check_tells_rib_from_rsl_by_content() {
+    let dir = scratch("check-content");
+    std::fs::write(dir.join("scene.rib.gz"), gzip(ASCII.as_bytes())).unwrap();
+    std::fs::write(dir.join("scene.gz"), gzip(&binary())).unwrap();
+    std::fs::write(dir.join("scene.bin"), binary()).unwrap();
+    std::fs::write(dir.join("scene.txt"), ASCII).unwrap();
+    std::fs::write(dir.join("shader.txt"), "/* a comment */\n#define K 1\nsurface s() { Ci = K; }\n")
+        .unwrap();
+    for file in ["scene.rib.gz", "scene.gz", "scene.bin", "scene.txt", "shader.txt"] {
+        let o = Command::new(env!("CARGO_BIN_EXE_sheen"))
+            .args(["check", file])
+            .current_dir(&dir)
+            .env("SHEEN_SHADER_CACHE", dir.join("shader-cache"))
+            .output()
+            .unwrap();
+        let said = String::from_utf8_lossy(&o.stderr);
+        if file == "shader.txt" {
+            assert_eq!(said, "0 errors, 0 warnings\n");
+        } else {
+            // Read as RIB: the scene's one slip, and nothing else.
+            assert!(
+                said.starts_with("warning: shader `plastic` has no parameter `amp`; ignoring it\n"),
+                "{file}: {said}"
+            );
+            assert!(said.ends_with("\n0 errors, 1 warning\n"), "{file}: {said}");
+        }
+        assert_eq!(o.status.code(), Some(0), "{file}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
