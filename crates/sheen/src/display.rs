@@ -79,18 +79,34 @@ fn temporary_name(path: &Path) -> PathBuf {
 }
 
 fn write_tiff(image: &RenderedImage, w: &mut (impl Write + std::io::Seek)) -> Result<(), String> {
-    use tiff::encoder::{colortype, TiffEncoder};
+    use tiff::encoder::{colortype, colortype::ColorType, TiffEncoder, TiffValue};
+    use tiff::tags::Tag;
+    /// RGBA with its alpha marked associated (RGB premultiplied, as
+    /// RenderMan renderers write it), so that readers do not take it as an
+    /// unspecified extra channel.
+    fn associated<W: Write + std::io::Seek, C: ColorType>(
+        enc: &mut TiffEncoder<W>,
+        (wd, ht): (u32, u32),
+        data: &[C::Inner],
+    ) -> tiff::TiffResult<()>
+    where
+        [C::Inner]: TiffValue,
+    {
+        let mut image = enc.new_image::<C>(wd, ht)?;
+        image.encoder().write_tag(Tag::ExtraSamples, &[1u16][..])?;
+        image.write_data(data)
+    }
     let mut enc = TiffEncoder::new(w).map_err(|e| e.to_string())?;
     let (wd, ht) = (image.width, image.height);
     let r = match (&image.pixels, image.channels) {
         (PixelData::U8(d), 3) => enc.write_image::<colortype::RGB8>(wd, ht, d),
-        (PixelData::U8(d), 4) => enc.write_image::<colortype::RGBA8>(wd, ht, d),
+        (PixelData::U8(d), 4) => associated::<_, colortype::RGBA8>(&mut enc, (wd, ht), d),
         (PixelData::U8(d), _) => enc.write_image::<colortype::Gray8>(wd, ht, d),
         (PixelData::U16(d), 3) => enc.write_image::<colortype::RGB16>(wd, ht, d),
-        (PixelData::U16(d), 4) => enc.write_image::<colortype::RGBA16>(wd, ht, d),
+        (PixelData::U16(d), 4) => associated::<_, colortype::RGBA16>(&mut enc, (wd, ht), d),
         (PixelData::U16(d), _) => enc.write_image::<colortype::Gray16>(wd, ht, d),
         (PixelData::F32(d), 3) => enc.write_image::<colortype::RGB32Float>(wd, ht, d),
-        (PixelData::F32(d), 4) => enc.write_image::<colortype::RGBA32Float>(wd, ht, d),
+        (PixelData::F32(d), 4) => associated::<_, colortype::RGBA32Float>(&mut enc, (wd, ht), d),
         (PixelData::F32(d), _) => enc.write_image::<colortype::Gray32Float>(wd, ht, d),
     };
     r.map_err(|e| e.to_string())

@@ -214,15 +214,15 @@ impl FrameSink for RenderSink<'_> {
                 self.reporter.report(d);
                 continue;
             };
-            let mut name = display.name.clone();
+            let (mut name, mut format) = (display.name.clone(), format);
             if is_window(&display.driver) {
                 match window_file(&name, &files, &written) {
-                    Some(png) => {
+                    Some((file, file_format)) => {
                         self.reporter.report(Diagnostic::note_only(format!(
-                            "no window can open here: the `{}` display is written to {png}",
+                            "no window can open here: the `{}` display is written to {file}",
                             display.driver
                         )));
-                        name = png;
+                        (name, format) = (file, file_format);
                     }
                     None => {
                         self.reporter.report(Diagnostic::note_only(format!(
@@ -251,23 +251,33 @@ fn is_window(driver: &str) -> bool {
     matches!(driver.to_ascii_lowercase().as_str(), "framebuffer" | "it")
 }
 
-/// The file a window display writes instead: its name if that says PNG,
-/// else the name with its extension made `.png` (or `.png` added), so long
-/// as no other display of the frame writes it; `None` when the frame's
-/// file displays already write the display's own name (the window would
-/// have shown the same picture).
-fn window_file(name: &str, files: &HashSet<String>, written: &HashSet<String>) -> Option<String> {
+/// The file a window display writes instead, and in what format: its own
+/// name in the format its extension names (TIFF, PNG or OpenEXR), or, with
+/// no such extension, the name with `.png` added; so long as no other
+/// display of the frame writes it (then the name made `.png`). `None` when
+/// the frame's file displays already write the display's own name (the
+/// window would have shown the same picture).
+fn window_file(
+    name: &str,
+    files: &HashSet<String>,
+    written: &HashSet<String>,
+) -> Option<(String, display::Format)> {
     if files.contains(name) {
         return None;
     }
     let path = Path::new(name);
-    let says_png = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    let candidates = if says_png {
-        vec![name.to_string()]
-    } else {
-        vec![path.with_extension("png").to_string_lossy().into_owned(), format!("{name}.png")]
+    let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let named = match extension.as_deref() {
+        Some("tif" | "tiff") => Some(display::Format::Tiff),
+        Some("png") => Some(display::Format::Png),
+        Some("exr") => Some(display::Format::Exr),
+        _ => None,
     };
-    candidates.into_iter().find(|c| !files.contains(c) && !written.contains(c))
+    let mut candidates: Vec<(String, display::Format)> =
+        named.map(|f| (name.to_string(), f)).into_iter().collect();
+    candidates.push((path.with_extension("png").to_string_lossy().into_owned(), display::Format::Png));
+    candidates.push((format!("{name}.png"), display::Format::Png));
+    candidates.into_iter().find(|(c, _)| !files.contains(c) && !written.contains(c))
 }
 
 /// Frames are read and checked, not rendered.

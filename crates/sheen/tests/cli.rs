@@ -146,6 +146,34 @@ fn tiff_output_is_a_tiff_of_the_right_size() {
     let mut dec = tiff::decoder::Decoder::new(std::fs::File::open(dir.join("out.tif")).unwrap()).unwrap();
     assert_eq!(dec.dimensions().unwrap(), (32, 32));
     assert_eq!(dec.colortype().unwrap(), tiff::ColorType::RGBA(8));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// RGBA TIFFs mark their alpha associated (ExtraSamples = 1: colour
+/// premultiplied, as RenderMan renderers write it) at 8 and 16 bits and in
+/// floats, read back by the decoder; RGB has no extra sample to mark.
+#[test]
+fn rgba_tiffs_say_their_alpha_is_associated() {
+    let dir = scratch("tiff-alpha");
+    let cases = [
+        ("", "rgba", tiff::ColorType::RGBA(8)),
+        ("Quantize \"rgba\" 65535 0 65535 0.5\n", "rgba", tiff::ColorType::RGBA(16)),
+        ("Quantize \"rgba\" 0 0 0 0\n", "rgba", tiff::ColorType::RGBA(32)),
+        ("", "rgb", tiff::ColorType::RGB(8)),
+    ];
+    for (quantize, mode, colortype) in cases {
+        let scene = SCENE
+            .replace("\"out.png\" \"png\" \"rgba\"", &format!("\"out.tif\" \"file\" \"{mode}\"\n{quantize}"));
+        std::fs::write(dir.join("s.rib"), scene).unwrap();
+        let o = sheen(&dir, &["render", "s.rib"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let mut dec = tiff::decoder::Decoder::new(std::fs::File::open(dir.join("out.tif")).unwrap()).unwrap();
+        assert_eq!(dec.colortype().unwrap(), colortype, "{quantize}{mode}");
+        let extra = dec.find_tag(tiff::tags::Tag::ExtraSamples).unwrap().map(|v| v.into_u16_vec().unwrap());
+        let expected = if mode == "rgba" { Some(vec![1u16]) } else { None };
+        assert_eq!(extra, expected, "{quantize}{mode}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -367,7 +395,8 @@ fn a_display_named_for_a_directory_or_nothing_says_so_and_writes_nothing() {
 /// A `framebuffer` (or `it`) display has no window here. Beside a file
 /// display of the same name — Aqsis's examples all say `Display "x.tif"
 /// "file"` then `Display "+x.tif" "framebuffer"` — it writes nothing (the
-/// TIFF stays a TIFF); alone it writes a PNG named as one.
+/// TIFF stays a TIFF); alone it writes the file its name says, in the
+/// format its extension names, or a PNG when the name names none.
 #[test]
 fn a_window_display_never_writes_over_a_file_display() {
     let dir = scratch("window");
@@ -391,9 +420,19 @@ fn a_window_display_never_writes_over_a_file_display() {
     assert_eq!(o.status.code(), Some(0));
     assert_eq!(
         String::from_utf8_lossy(&o.stdout),
-        "no window can open here: the `it` display is written to y.png\n"
+        "no window can open here: the `it` display is written to y.tif\n"
     );
-    assert_eq!(&std::fs::read(dir.join("y.png")).unwrap()[1..4], b"PNG");
-    assert!(!dir.join("y.tif").exists());
+    let mut dec = tiff::decoder::Decoder::new(std::fs::File::open(dir.join("y.tif")).unwrap()).unwrap();
+    assert_eq!(dec.colortype().unwrap(), tiff::ColorType::RGB(8), "y.tif is a TIFF");
+    std::fs::write(dir.join("bare.rib"), format!("Display \"+bike\" \"framebuffer\" \"rgb\"\n{world}"))
+        .unwrap();
+    let o = sheen(&dir, &["render", "bare.rib"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        "no window can open here: the `framebuffer` display is written to bike.png\n"
+    );
+    assert_eq!(&std::fs::read(dir.join("bike.png")).unwrap()[1..4], b"PNG");
+    assert!(!dir.join("bike").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
