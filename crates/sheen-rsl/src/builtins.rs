@@ -106,6 +106,9 @@ const ROWS: &[Row] = &[
     ("atan", "f(f)", "atan", A, NONE, false),
     ("atan", "f(f,f)", "atan2", A, NONE, false),
     ("pow", "f(f,f)", "pow", A, NONE, false),
+    // Pixie and PRMan: per component.
+    ("pow", "c(c,f)", "pow_componentwise", A, NONE, false),
+    ("pow", "c(c,c)", "pow_componentwise", A, NONE, false),
     ("exp", "f(f)", "exp", A, NONE, false),
     ("sqrt", "f(f)", "sqrt", A, NONE, false),
     ("inversesqrt", "f(f)", "inversesqrt", A, NONE, false),
@@ -256,12 +259,19 @@ const ROWS: &[Row] = &[
     ("transform", "p(s,p)", "transform_to", A, NONE, false),
     ("transform", "p(s,s,p)", "transform", A, NONE, false),
     ("transform", "p(m,p)", "transform_matrix", A, NONE, false),
+    // PRMan's and Pixie's: p from fromspace to "current", then by m.
+    ("transform", "p(s,m,p)", "transform_from_matrix", A, NONE, false),
+    // BMRT's old name for transform.
+    ("ptransform", "p(s,p)", "transform_to", A, NONE, false),
+    ("ptransform", "p(s,s,p)", "transform", A, NONE, false),
     ("vtransform", "v(s,v)", "vtransform_to", A, NONE, false),
     ("vtransform", "v(s,s,v)", "vtransform", A, NONE, false),
     ("vtransform", "v(m,v)", "vtransform_matrix", A, NONE, false),
+    ("vtransform", "v(s,m,v)", "vtransform_from_matrix", A, NONE, false),
     ("ntransform", "n(s,n)", "ntransform_to", A, NONE, false),
     ("ntransform", "n(s,s,n)", "ntransform", A, NONE, false),
     ("ntransform", "n(m,n)", "ntransform_matrix", A, NONE, false),
+    ("ntransform", "n(s,m,n)", "ntransform_from_matrix", A, NONE, false),
     ("calculatenormal", "n(p)", "calculatenormal", V, NONE, false),
     // Colour (rsl.md §11)
     ("comp", "f(c,f)", "comp", A, NONE, false),

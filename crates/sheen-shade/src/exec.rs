@@ -882,6 +882,21 @@ fn binary(code: &Code, rf: &mut RegFile, ex: &mut Exec, op: BinOp, dst: Reg, a: 
                 *o = (eq == want) as u8 as f32;
             }
         }
+        (BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge, 3, 3) => {
+            // Colors and points are ordered when every component is
+            // (Aqsis's meaning).
+            let (la, lb) = (rf.lanes(a), rf.lanes(b));
+            let holds = |x: f32, y: f32| match op {
+                BinOp::Lt => x < y,
+                BinOp::Le => x <= y,
+                BinOp::Gt => x > y,
+                _ => x >= y,
+            };
+            for (i, o) in d.iter_mut().enumerate() {
+                let (ia, ib) = (if la > 1 { i } else { 0 }, if lb > 1 { i } else { 0 });
+                *o = (0..3).all(|c| holds(sa[c * la + ia], sb[c * lb + ib])) as u8 as f32;
+            }
+        }
         (BinOp::Mul | BinOp::Div, 16, 16) => {
             let (x, y) = (rf.matrix(a), rf.matrix(b));
             let l = d.len() / 16;

@@ -276,20 +276,29 @@ impl<'a> Lower<'a> {
         if a.ty.is_error() || b.ty.is_error() {
             return self.error_val();
         }
-        // `Oi != 0`, `m == 1`: a number compared with a color, point or
-        // matrix is promoted to it first, as in arithmetic.
+        // `Oi != 0`, `m == 1`, `Cs > 0.5`: a number compared with a color,
+        // point or matrix is promoted to it first, as in arithmetic (and as
+        // Aqsis does for the ordering of colors and points).
+        let compares = |op| {
+            matches!(
+                op,
+                BinaryOp::Eq | BinaryOp::Ne | BinaryOp::Lt | BinaryOp::Le | BinaryOp::Gt | BinaryOp::Ge
+            )
+        };
+        let ordered = |op| matches!(op, BinaryOp::Lt | BinaryOp::Le | BinaryOp::Gt | BinaryOp::Ge);
+        let promotable = |op, v: ValueType| {
+            compares(op)
+                && !matches!(v, ValueType::String | ValueType::Float)
+                && !(ordered(op) && v == ValueType::Matrix)
+        };
         let (a, b) = match (op, a.ty, b.ty) {
-            (BinaryOp::Eq | BinaryOp::Ne, Ty::Val(ValueType::Float), t @ Ty::Val(v))
-                if !matches!(v, ValueType::String | ValueType::Float) =>
-            {
+            (op, Ty::Val(ValueType::Float), t @ Ty::Val(v)) if promotable(op, v) => {
                 match self.coerce(a, t, span) {
                     Some(a) => (a, b),
                     None => return self.error_val(),
                 }
             }
-            (BinaryOp::Eq | BinaryOp::Ne, t @ Ty::Val(v), Ty::Val(ValueType::Float))
-                if !matches!(v, ValueType::String | ValueType::Float) =>
-            {
+            (op, t @ Ty::Val(v), Ty::Val(ValueType::Float)) if promotable(op, v) => {
                 match self.coerce(b, t, span) {
                     Some(b) => (a, b),
                     None => return self.error_val(),
@@ -378,7 +387,17 @@ impl<'a> Lower<'a> {
             },
             BinaryOp::Lt | BinaryOp::Le | BinaryOp::Gt | BinaryOp::Ge => match (a, b) {
                 (Ty::Val(V::Float), Ty::Val(V::Float)) => Some(float),
-                _ => bad(self, " (only numbers can be ordered)"),
+                // Aqsis's extension: true when every component is so ordered.
+                (x, y) if x.is_triple() && y.is_triple() => {
+                    let colour = |t: Ty| t == Ty::Val(V::Color);
+                    let spatial = |t: Ty| matches!(t, Ty::Val(v) if v.is_spatial());
+                    if (colour(x) && spatial(y)) || (spatial(x) && colour(y)) {
+                        bad(self, " (colors and points do not mix)")
+                    } else {
+                        Some(float)
+                    }
+                }
+                _ => bad(self, " (only numbers, colors and points can be ordered)"),
             },
             BinaryOp::Eq | BinaryOp::Ne => match (a, b) {
                 (Ty::Val(V::Float), Ty::Val(V::Float))

@@ -19,6 +19,7 @@ pub(super) fn lookup(imp: &str) -> Option<BuiltinFn> {
         "atan" => |_, rf, a, d| map_f1(rf, a, d, f32::atan),
         "atan2" => |_, rf, a, d| map_f2(rf, a, d, f32::atan2),
         "pow" => |_, rf, a, d| map_f2(rf, a, d, pow),
+        "pow_componentwise" => |_, rf, a, d| componentwise(rf, a, d, |v| pow(v[0], v[1])),
         "exp" => |_, rf, a, d| map_f1(rf, a, d, |x| finite(x.exp())),
         "sqrt" => sqrt,
         "inversesqrt" => |_, rf, a, d| map_f1(rf, a, d, |x| if x > 0.0 { 1.0 / x.sqrt() } else { 0.0 }),

@@ -30,6 +30,9 @@ pub(super) fn lookup(imp: &str) -> Option<BuiltinFn> {
         "transform_matrix" => |_, rf, a, d| by_matrix(rf, a, d, Point),
         "vtransform_matrix" => |_, rf, a, d| by_matrix(rf, a, d, Vector),
         "ntransform_matrix" => |_, rf, a, d| by_matrix(rf, a, d, Normal),
+        "transform_from_matrix" => |ex, rf, a, d| from_then_matrix(ex, rf, a, d, Point),
+        "vtransform_from_matrix" => |ex, rf, a, d| from_then_matrix(ex, rf, a, d, Vector),
+        "ntransform_from_matrix" => |ex, rf, a, d| from_then_matrix(ex, rf, a, d, Normal),
         "matrix_from" => matrix_from,
         _ => return None,
     };
@@ -123,6 +126,30 @@ fn by_matrix(rf: &mut RegFile, args: &[Reg], dst: Option<Reg>, kind: Kind) {
     let mut d = rf.take(dst);
     let (m, v) = (rf.matrix(args[0]), rf.triple(args[1]));
     write_t(&mut d, |i| apply(&for_kind(m.at(i), kind), v.at(i), kind));
+    rf.put(dst, d);
+}
+
+/// `transform(fromspace, m, p)`: p taken from `fromspace` to "current",
+/// then by m (Pixie's and PRMan's meaning), in two steps so that each
+/// point transform makes its own homogeneous divide.
+fn from_then_matrix(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>, kind: Kind) {
+    let Some(dst) = dst else { return };
+    let lanes = rf.lanes(dst);
+    let mut cached: Option<(usize, Matrix)> = None;
+    let mut d = rf.take(dst);
+    let (m, v) = (rf.matrix(args[1]), rf.triple(args[2]));
+    for i in 0..lanes {
+        let from = match cached {
+            Some((j, f)) if rf.string(args[0], i) == rf.string(args[0], j) => f,
+            _ => {
+                let f = for_kind(to_current(ex, rf.string(args[0], i)), kind);
+                cached = Some((i, f));
+                f
+            }
+        };
+        let current = apply(&from, v.at(i), kind);
+        crate::regs::set3(&mut d, lanes, i, apply(&for_kind(m.at(i), kind), current, kind));
+    }
     rf.put(dst, d);
 }
 

@@ -104,3 +104,50 @@ fn an_unknown_colour_space_warns_and_keeps_the_colour() {
         |_| vec![warning("unknown colour space \"cmyk\"; the colour is left unchanged")],
     );
 }
+
+/// The overloads peers accept on colours: `pow(color, float)` and
+/// `pow(color, color)` per component; a colour ordered against a float or
+/// a colour (the float promoted) when every component is, as Aqsis orders
+/// them.
+#[test]
+fn pow_and_ordering_of_colours() {
+    let mut r = Lcg(7);
+    let cases: Vec<Vec<V>> = (0..8).map(|_| vec![r.triple(0.0, 2.0), f(r.next(0.0, 3.0))]).collect();
+    Probe::new("color", &["color", "float"], "r = pow(a0, a1);").check_with(
+        &cases,
+        1e-5,
+        |a| Some(V::T(a[0].t().map(|c| c.powf(a[1].f())))),
+        |_| vec![],
+    );
+    let cases: Vec<Vec<V>> = (0..8).map(|_| vec![r.triple(0.0, 2.0), r.triple(0.0, 2.0)]).collect();
+    Probe::new("color", &["color", "color"], "r = pow(a0, a1);").check_with(
+        &cases,
+        1e-5,
+        |a| Some(V::T(std::array::from_fn(|k| a[0].t()[k].powf(a[1].t()[k])))),
+        |_| vec![],
+    );
+    let cases = vec![
+        vec![t(0.6, 0.7, 0.8), f(0.5)],
+        vec![t(0.6, 0.4, 0.8), f(0.5)],
+        vec![t(0.5, 0.5, 0.5), f(0.5)],
+        vec![t(0.1, 0.2, 0.3), f(0.5)],
+    ];
+    let all = |c: [f32; 3], p: &dyn Fn(f32) -> bool| c.iter().all(|&x| p(x)) as u8 as f32;
+    Probe::new(
+        "float",
+        &["color", "float"],
+        "r = (a0 > a1) + 2 * (a0 <= a1) + 4 * (a1 < a0) + 8 * (a0 >= a1);",
+    )
+    .check_with(
+        &cases,
+        0.0,
+        |a| {
+            let (c, x) = (a[0].t(), a[1].f());
+            Some(f(all(c, &|v| v > x)
+                + 2.0 * all(c, &|v| v <= x)
+                + 4.0 * all(c, &|v| v > x)
+                + 8.0 * all(c, &|v| v >= x)))
+        },
+        |_| vec![],
+    );
+}

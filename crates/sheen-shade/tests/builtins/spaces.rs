@@ -76,6 +76,44 @@ fn points_vectors_and_normals_between_spaces() {
     assert!(near(oi, by(persp, [1.0, 2.0, 4.0], 0.0)), "{oi:?}");
 }
 
+/// The overloads peers accept: `transform(fromspace, m, p)` takes p from
+/// fromspace to "current", then by m (Pixie's and PRMan's meaning), for
+/// points, vectors and normals; BMRT's `ptransform` is `transform`.
+#[test]
+fn a_space_then_a_matrix_and_the_old_ptransform() {
+    let to_world = [[2.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [10.0, 0.0, 0.0, 1.0]];
+    let systems = [("myspace".to_string(), Matrix { m: to_world.map(|r| r.map(|x| x as f32)) })];
+    let rgb = |v: &str| format!("color(xcomp({v}), ycomp({v}), zcomp({v}))");
+    // m: translate by (0, 0, 7) then nothing else.
+    let mat = "1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 7, 1";
+    let (ci, oi, w) = run(
+        &format!(
+            "matrix m = matrix({mat}); point a = transform(\"myspace\", m, point(1, 2, 3)); Ci = {};
+             vector b = vtransform(\"myspace\", m, vector(1, 2, 3)); Oi = {};",
+            rgb("a"),
+            rgb("b")
+        ),
+        &systems,
+    );
+    assert!(w.is_empty(), "{w:?}");
+    // myspace → current: (2x + 10, y, z); then + (0, 0, 7) for the point.
+    assert!(near(ci, [12.0, 2.0, 10.0]), "{ci:?}");
+    assert!(near(oi, [2.0, 2.0, 3.0]), "{oi:?}");
+    // A normal by the inverse transposes: (1, 1, 0) from myspace is (0.5, 1, 0).
+    let (ci, oi, _) = run(
+        &format!(
+            "matrix m = matrix({mat}); normal n = ntransform(\"myspace\", m, normal(1, 1, 0)); Ci = {};
+             point q = ptransform(\"myspace\", point(1, 2, 3)) + ptransform(\"myspace\", \"world\", point(1, 2, 3));
+             Oi = {};",
+            rgb("n"),
+            rgb("q")
+        ),
+        &systems,
+    );
+    assert!(near(ci, [0.5, 1.0, 0.0]), "{ci:?}");
+    assert!(near(oi, [(1.0 - 10.0) / 2.0 + 12.0, 4.0, 6.0]), "{oi:?}");
+}
+
 #[test]
 fn an_unknown_space_warns_and_keeps_the_value() {
     let (ci, _, w) =
