@@ -633,6 +633,35 @@ fn a_sphere_far_larger_than_the_screen_ends_with_a_warning() {
     );
 }
 
+#[test]
+fn a_mesh_of_more_faces_than_the_split_budget_renders_whole() {
+    // 390² squares of two triangles each over [-1.5, 1.5]² (900 px²):
+    // 304 200 faces, each its own lattice, more than the 2^18 splits a
+    // primitive gets to begin with; each lattice brings its own budget, so
+    // none is left out (before, the last ones were, with a warning).
+    let n = 390u32;
+    let at = |k: u32| -1.5 + 3.0 * k as f32 / n as f32;
+    let p: Vec<f32> = (0..=n).flat_map(|j| (0..=n).flat_map(move |i| [at(i), at(j), 5.0])).collect();
+    let corner = |i: u32, j: u32| j * (n + 1) + i;
+    let verts: Vec<u32> = (0..n)
+        .flat_map(|j| {
+            (0..n).flat_map(move |i| {
+                let [a, b, c, d] = [corner(i, j), corner(i + 1, j), corner(i, j + 1), corner(i + 1, j + 1)];
+                [a, c, b, b, c, d]
+            })
+        })
+        .collect();
+    let mesh = Geometry::PointsPolygons {
+        nverts: vec![3; verts.len() / 3],
+        verts,
+        vars: sheen_scene::PrimVars { list: vec![testing::var("P", VarClass::Vertex, ValueType::Point, &p)] },
+    };
+    let (image, diags) = run(&polygon_frame(vec![(mesh, Attributes::default())]));
+    assert_eq!(messages(&diags), Vec::<String>::new());
+    let err = (alpha_sum(&image) - 900.0) / 900.0;
+    assert!(err.abs() < 0.005, "{err}");
+}
+
 /// Level of detail: three representations of one square (red, green,
 /// blue), each with the same `Detail` box and its own `DetailRange`. Seen
 /// orthographically at 10 pixels a unit, the 2×2 box covers 400 pixels;

@@ -18,7 +18,8 @@ const EYE_PLANE: f32 = 1e-5;
 const MAX_SPLIT_DEPTH: u32 = 64;
 
 /// At most this many splits for one primitive, and this many more for each
-/// surface it starts as (a mesh or a blob is many small surfaces). Culling
+/// part of the surfaces it starts as (`Surface::parts`: a mesh or a blob
+/// is many small lattices). Culling
 /// by bounding box cannot cull a thin ring of a sphere far larger than the
 /// screen (the ring's box holds its centre), so without a budget such a
 /// sphere splits into more rings at every level down to `MAX_SPLIT_DEPTH`.
@@ -81,7 +82,8 @@ impl<'a> Splitter<'a> {
             }
         };
         let (mut not_finite, mut behind_eye, mut too_deep) = (false, false, false);
-        let mut budget = SPLIT_BUDGET + SPLIT_BUDGET_PER_SURFACE * surfaces.len() as u64;
+        let mut budget =
+            SPLIT_BUDGET + SPLIT_BUDGET_PER_SURFACE * surfaces.iter().map(|s| s.parts()).sum::<u64>();
         let sqrt_rate = shading_rate.sqrt();
         let first_job = jobs.len();
         let mut stack: Vec<Item> =
@@ -200,7 +202,8 @@ impl RaySplitter<'_> {
                 problems.push(text.to_string());
             }
         };
-        let mut budget = SPLIT_BUDGET + SPLIT_BUDGET_PER_SURFACE * surfaces.len() as u64;
+        let mut budget =
+            SPLIT_BUDGET + SPLIT_BUDGET_PER_SURFACE * surfaces.iter().map(|s| s.parts()).sum::<u64>();
         let side = shading_rate.sqrt() * self.coarseness;
         let exact_faces = !self.displaced;
         let first_job = jobs.len();

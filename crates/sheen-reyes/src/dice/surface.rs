@@ -116,6 +116,13 @@ pub(crate) trait Surface: Send + Sync {
     fn ray_lattice(&self) -> Option<(usize, usize)> {
         None
     }
+
+    /// How many separate parts the piece holds, which splitting it must
+    /// take apart whatever its size on screen (a polygon mesh's
+    /// lattices): each brings its own share of the splitter's budget.
+    fn parts(&self) -> u64 {
+        1
+    }
 }
 
 /// A piece's place in its surface's parameter domain.

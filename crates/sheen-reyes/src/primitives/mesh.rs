@@ -576,6 +576,10 @@ impl Surface for MeshPiece {
         self.range.halves(along_u).map(|range| piece(self.first, self.last, range))
     }
 
+    fn parts(&self) -> u64 {
+        u64::from(self.last - self.first)
+    }
+
     fn ray_lattice(&self) -> Option<(usize, usize)> {
         let r = &self.range;
         let whole = |a: f32, b: f32| a.fract() == 0.0 && b.fract() == 0.0 && b > a;
