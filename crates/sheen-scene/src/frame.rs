@@ -207,7 +207,7 @@ impl Default for Options {
             displays: vec![],
             jitter: true,
             grid_size: 256,
-            bucket_size: (16, 16),
+            bucket_size: (32, 32),
             eye_splits: 10,
             shutter: (0.0, 0.0),
             depth_of_field: None,

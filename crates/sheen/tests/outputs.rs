@@ -101,7 +101,7 @@ fn the_depth_file_holds_depths_and_the_camera_matrices() {
 #[test]
 fn stats_count_the_work_of_each_render() {
     let (_, stderr) = render("stats");
-    for line in ["primitives 1\n", "buckets 4\n"] {
+    for line in ["primitives 1\n", "buckets 1\n"] {
         assert!(stderr.contains(line), "{stderr}");
     }
     assert!(stderr.contains("micropolygons ") && stderr.contains(" cpu\n"), "{stderr}");
