@@ -446,8 +446,20 @@ impl BucketSampler {
     /// to back, which makes this catch most hidden ones.)
     #[inline]
     fn occluded(&self, cells: Cells, z: f32) -> bool {
-        !self.all_depths
-            && (cells.y0..=cells.y1).all(|gy| {
+        if self.all_depths {
+            return false;
+        }
+        let width = (cells.x1 - cells.x0 + 1) as usize;
+        if width <= LANES {
+            // A box no wider than the lanes (a micropolygon's): each row
+            // at once, eight depths against z (read past the row's end and
+            // masked off: the depths are padded).
+            return (cells.y0..=cells.y1).all(|gy| {
+                let start = self.region.index_of_cell(cells.x0, gy);
+                (not_nearer(&self.opaque_z, start, z) & lanes_before(start, start + width)) == 0
+            });
+        }
+        (cells.y0..=cells.y1).all(|gy| {
                 let row = self.region.index_of_cell(cells.x0, gy);
                 // A row's farthest at once (no branch per sample: it
                 // vectorizes); opaque depths are never NaN.
