@@ -716,30 +716,42 @@ fn copy(code: &Code, rf: &mut RegFile, ex: &Exec, dst: Reg, src: Reg) {
     }
     let mut d = rf.take(dst);
     let s = &rf.f[src as usize];
-    let planes = d.len() / dl.max(1);
-    for c in 0..planes {
-        let dp = &mut d[c * dl..(c + 1) * dl];
-        let sp = &s[c * sl..(c + 1) * sl];
-        match (masked, sl == dl) {
-            (false, true) => dp.copy_from_slice(sp),
-            (false, false) => dp.fill(sp[0]),
-            // Branch-free selects over zipped lanes, so that the compiler
-            // turns them into blends (this copy is every assignment inside
-            // a loop or a conditional).
-            (true, true) => {
-                for ((o, &v), &on) in dp.iter_mut().zip(sp).zip(&ex.masks.top().on) {
-                    *o = pick(on, v, *o);
+    copy_planes(&mut d, dl, s, sl, if masked { Some(&ex.masks.top().on[..]) } else { None });
+    rf.put(dst, d);
+}
+
+lanes::simd_fn! {
+    /// Copies every plane of `s` (`sl` lanes each: 1 when uniform) into
+    /// those of `d` (`dl` lanes each), only at the points of `mask` when
+    /// there is one.
+    fn copy_planes(d: &mut [f32], dl: usize, s: &[f32], sl: usize, mask: Option<&[bool]>) {
+        let planes = d.len() / dl.max(1);
+        for c in 0..planes {
+            let dp = &mut d[c * dl..(c + 1) * dl];
+            let sp = &s[c * sl..(c + 1) * sl];
+            match (mask, sl == dl) {
+                (None, true) => dp.copy_from_slice(sp),
+                (None, false) => {
+                    let v = sp[0];
+                    dp.iter_mut().for_each(|o| *o = v);
                 }
-            }
-            (true, false) => {
-                let v = sp[0];
-                for (o, &on) in dp.iter_mut().zip(&ex.masks.top().on) {
-                    *o = pick(on, v, *o);
+                // Branch-free selects over zipped lanes, so that the compiler
+                // turns them into blends (this copy is every assignment inside
+                // a loop or a conditional).
+                (Some(on), true) => {
+                    for ((o, &v), &on) in dp.iter_mut().zip(sp).zip(on) {
+                        *o = pick(on, v, *o);
+                    }
+                }
+                (Some(on), false) => {
+                    let v = sp[0];
+                    for (o, &on) in dp.iter_mut().zip(on) {
+                        *o = pick(on, v, *o);
+                    }
                 }
             }
         }
     }
-    rf.put(dst, d);
 }
 
 /// `if on { a } else { b }` by bit masks, which vectorizes.
@@ -754,9 +766,8 @@ fn unary(rf: &mut RegFile, op: UnOp, dst: Reg, a: Reg) {
     let s = &rf.f[a as usize];
     match op {
         UnOp::Neg => {
-            for (o, v) in d.iter_mut().zip(s) {
-                *o = -v;
-            }
+            let l = d.len().min(s.len());
+            lanes::negate(&mut d[..l], &s[..l]);
         }
         UnOp::Not => {
             let f = crate::lanes::planes::<1>(s, rf.lanes(a), 0);

@@ -68,10 +68,19 @@ pub(crate) fn repair(values: &mut [f32], points: usize, fallback: Option<&[f32]>
 /// Every value is a finite number: a test of chunks without a branch per
 /// value, so that it vectorises (every grid's colours pass through it).
 fn all_finite(values: &[f32]) -> bool {
-    const LANES: usize = 32;
-    let mut chunks = values.chunks_exact(LANES);
-    let whole = chunks.all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite()));
-    whole && chunks.remainder().iter().all(|v| v.is_finite())
+    let mut ok = true;
+    all_finite_lanes(values, &mut ok);
+    ok
+}
+
+crate::lanes::simd_fn! {
+    /// [`all_finite`] as wide as the processor goes.
+    fn all_finite_lanes(values: &[f32], ok: &mut bool) {
+        const LANES: usize = 64;
+        let mut chunks = values.chunks_exact(LANES);
+        let whole = chunks.all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite()));
+        *ok = whole && chunks.remainder().iter().all(|v| v.is_finite());
+    }
 }
 
 /// Counts `points` repaired results of `shader`: in the render's tally, or

@@ -42,6 +42,26 @@ macro_rules! simd_fn {
 }
 pub(crate) use simd_fn;
 
+simd_fn! {
+    /// `d[i] = v` for every lane, as wide as the processor goes (a plain
+    /// `fill` of a value not known to be 0 is compiled for SSE2 only).
+    pub(crate) fn fill(d: &mut [f32], v: f32) {
+        for o in d.iter_mut() {
+            *o = v;
+        }
+    }
+}
+
+simd_fn! {
+    /// `d[i] = -s[i]`.
+    pub(crate) fn negate(d: &mut [f32], s: &[f32]) {
+        let s = &s[..d.len()];
+        for (o, &v) in d.iter_mut().zip(s) {
+            *o = -v;
+        }
+    }
+}
+
 /// One plane of an operand (a float, or one component of a triple or a
 /// matrix): a value per lane, or one value for every lane.
 #[derive(Clone, Copy, Debug)]

@@ -546,7 +546,7 @@ impl ShadingContext {
                     GlobalVar::P => {
                         // A non-area light sits at the origin of its space.
                         for c in 0..3 {
-                            rf.f[r][c * n..(c + 1) * n].fill(light_origin[c]);
+                            lanes::fill(&mut rf.f[r][c * n..(c + 1) * n], light_origin[c]);
                         }
                     }
                     // A non-area light sees the lit surface's N, Ng and I,
@@ -567,7 +567,7 @@ impl ShadingContext {
                     // (unless the shader surely sets it first).
                     _ => {
                         if !facts.set_first.get(k).copied().unwrap_or(false) {
-                            rf.f[r].fill(0.0);
+                            lanes::fill(&mut rf.f[r], 0.0);
                         }
                     }
                 },

@@ -93,7 +93,11 @@ enum Weight<'a> {
 lanes::simd_fn! {
     /// Sums `weight·Cl` over every non-ambient light contribution (that `skip`
     /// does not exclude) reaching a point within 90° of N (illuminance(P, N,
-    /// PI/2)), as passes over whole planes that the compiler vectorises.
+    /// PI/2)). Block by block of points, every light within a block, so that
+    /// the sums, the cosines and their powers stay in the first-level cache
+    /// instead of streaming whole-grid planes; each point's sum still adds
+    /// the lights in their order, so the bits are those of light-by-light
+    /// passes.
     fn gather(
         ex: &Exec,
         d: &mut [f32],
@@ -104,50 +108,106 @@ lanes::simd_fn! {
     ) {
         let n = ex.n;
         let l = d.len() / 3;
-        d.fill(0.0);
         let (dr, rest) = d.split_at_mut(l);
         let (dg, db) = rest.split_at_mut(l);
-        let (w, base) = scratch.split_at_mut(l);
-        let [nx, ny, nz] = nrm.map(|p| &p[..l]);
-        for light in ex.lights.iter().filter(|l| !l.ambient && !skip(l)) {
-            for c in light.contributions() {
-                let (ux, uy, uz) = (&c.unit[..l], &c.unit[n..n + l], &c.unit[2 * n..2 * n + l]);
-                let (cr, cg, cb) = (&c.cl[..l], &c.cl[n..n + l], &c.cl[2 * n..2 * n + l]);
-                let lit = &c.lit[..l];
-                match weight {
-                    Weight::Lambert => {
-                        // One pass: the cosine to the light, accumulated.
-                        for i in 0..l {
-                            let cos = ux[i] * nx[i] + uy[i] * ny[i] + uz[i] * nz[i];
-                            let w = if lit[i] & (cos >= 0.0) { cos } else { 0.0 };
-                            dr[i] += cr[i] * w;
-                            dg[i] += cg[i] * w;
-                            db[i] += cb[i] * w;
-                        }
-                    }
-                    Weight::Highlight { v, e, roughness } => {
-                        let base = &mut base[..l];
-                        half_cosines(base, [ux, uy, uz], [nx, ny, nz], *v, lit);
-                        // Pass 2: the highlight's power.
-                        let w = &mut w[..l];
-                        match *e {
-                            Exponent::Bits(bits) => power_by_squaring(w, base, bits),
-                            Exponent::Real => {
-                                for i in 0..l {
-                                    w[i] = highlight_pow(base[i], specular_exponent(roughness.at(i)));
+        let (w, base) = scratch.split_at_mut(LIGHTING_BLOCK);
+        let mut start = 0;
+        while start < l {
+            let end = (start + LIGHTING_BLOCK).min(l);
+            let r = start..end;
+            let nr = cut(nrm, &r);
+            let sum = [&mut dr[r.clone()], &mut dg[r.clone()], &mut db[r.clone()]];
+            let [sr, sg, sb] = sum;
+            // The first light's terms are written (as added to 0), the
+            // others added: no pass to clear the sums first.
+            let mut first = true;
+            for light in ex.lights.iter().filter(|l| !l.ambient && !skip(l)) {
+                for c in light.contributions() {
+                    let (unit, cl, lit) = (block(&c.unit, n, &r), block(&c.cl, n, &r), &c.lit[r.clone()]);
+                    match weight {
+                        Weight::Lambert => lambert([&mut *sr, &mut *sg, &mut *sb], unit, nr, cl, lit, first),
+                        Weight::Highlight { v, e, roughness } => {
+                            let base = &mut base[..end - start];
+                            half_cosines(base, unit, nr, cut(*v, &r), lit);
+                            let w = &mut w[..end - start];
+                            match *e {
+                                Exponent::Bits(bits) => power_by_squaring(w, base, bits),
+                                Exponent::Real => {
+                                    for (k, i) in r.clone().enumerate() {
+                                        w[k] = highlight_pow(base[k], specular_exponent(roughness.at(i)));
+                                    }
                                 }
                             }
-                        }
-                        // Pass 3: accumulate.
-                        for i in 0..l {
-                            dr[i] += cr[i] * w[i];
-                            dg[i] += cg[i] * w[i];
-                            db[i] += cb[i] * w[i];
+                            accumulate([&mut *sr, &mut *sg, &mut *sb], cl, w, first);
                         }
                     }
+                    first = false;
                 }
             }
+            if first {
+                for s in [sr, sg, sb] {
+                    s.fill(0.0);
+                }
+            }
+            start = end;
         }
+    }
+}
+
+/// Points the lighting sums work on at a time: a block's sums, normals,
+/// light vectors and colours (a few dozen floats per point) fit the
+/// first-level cache.
+const LIGHTING_BLOCK: usize = 256;
+
+/// Lanes `r` of three planes.
+#[inline(always)]
+fn cut<'a>(p: [&'a [f32]; 3], r: &std::ops::Range<usize>) -> [&'a [f32]; 3] {
+    p.map(|p| &p[r.clone()])
+}
+
+/// Lanes `r` of the three planes of a triple stored planar over `n` lanes.
+#[inline(always)]
+fn block<'a>(v: &'a [f32], n: usize, r: &std::ops::Range<usize>) -> [&'a [f32]; 3] {
+    [&v[r.clone()], &v[n + r.start..n + r.end], &v[2 * n + r.start..2 * n + r.end]]
+}
+
+/// `d += cl · max(0, L̂·N)` where the light arrives (`d = 0 + …` for the
+/// `first` light).
+#[inline(always)]
+fn lambert(
+    d: [&mut [f32]; 3],
+    unit: [&[f32]; 3],
+    nrm: [&[f32]; 3],
+    cl: [&[f32]; 3],
+    lit: &[bool],
+    first: bool,
+) {
+    let l = lit.len();
+    let [dr, dg, db] = d.map(|p| &mut p[..l]);
+    let ([ux, uy, uz], [nx, ny, nz]) = (unit.map(|p| &p[..l]), nrm.map(|p| &p[..l]));
+    let [cr, cg, cb] = cl.map(|p| &p[..l]);
+    let before = |sum: f32| if first { 0.0 } else { sum };
+    for i in 0..l {
+        let cos = ux[i] * nx[i] + uy[i] * ny[i] + uz[i] * nz[i];
+        let w = if lit[i] & (cos >= 0.0) { cos } else { 0.0 };
+        dr[i] = before(dr[i]) + cr[i] * w;
+        dg[i] = before(dg[i]) + cg[i] * w;
+        db[i] = before(db[i]) + cb[i] * w;
+    }
+}
+
+/// `d += cl · w`, plane by plane of a colour (`d = 0 + …` for the `first`
+/// light).
+#[inline(always)]
+fn accumulate(d: [&mut [f32]; 3], cl: [&[f32]; 3], w: &[f32], first: bool) {
+    let l = w.len();
+    let [dr, dg, db] = d.map(|p| &mut p[..l]);
+    let [cr, cg, cb] = cl.map(|p| &p[..l]);
+    let before = |sum: f32| if first { 0.0 } else { sum };
+    for i in 0..l {
+        dr[i] = before(dr[i]) + cr[i] * w[i];
+        dg[i] = before(dg[i]) + cg[i] * w[i];
+        db[i] = before(db[i]) + cb[i] * w[i];
     }
 }
 
@@ -175,7 +235,8 @@ fn half_cosines(base: &mut [f32], unit: [&[f32]; 3], nrm: [&[f32]; 3], v: [&[f32
 /// multiplier's latency.
 #[inline(always)]
 fn power_by_squaring(w: &mut [f32], base: &[f32], bits: u32) {
-    const K: usize = 16;
+    // Four vectors of sixteen lanes: four independent chains of squares.
+    const K: usize = 64;
     #[inline(always)]
     fn raise<const K: usize>(w: &mut [f32], base: &[f32], bits: u32) {
         let mut x: [f32; K] = std::array::from_fn(|j| base[j]);
@@ -195,7 +256,13 @@ fn power_by_squaring(w: &mut [f32], base: &[f32], bits: u32) {
     for (w, b) in (&mut wc).zip(&mut bc) {
         raise::<K>(w, b, bits);
     }
-    for (w, &b) in wc.into_remainder().iter_mut().zip(bc.remainder()) {
+    // The rest a vector at a time, then lane by lane.
+    let mut wc16 = wc.into_remainder().chunks_exact_mut(16);
+    let mut bc16 = bc.remainder().chunks_exact(16);
+    for (w, b) in (&mut wc16).zip(&mut bc16) {
+        raise::<16>(w, b, bits);
+    }
+    for (w, &b) in wc16.into_remainder().iter_mut().zip(bc16.remainder()) {
         raise::<1>(std::slice::from_mut(w), &[b], bits);
     }
 }
@@ -254,10 +321,11 @@ fn diffuse(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
     let mut d = rf.take(dst);
     let l = d.len() / 3;
     SCRATCH.with_borrow_mut(|scratch| {
-        if scratch.len() < 5 * l {
-            scratch.resize(5 * l, 0.0);
+        let size = 3 * l + 2 * LIGHTING_BLOCK;
+        if scratch.len() < size {
+            scratch.resize(size, 0.0);
         }
-        let (room, work) = scratch[..5 * l].split_at_mut(3 * l);
+        let (room, work) = scratch[..size].split_at_mut(3 * l);
         let nrm = planes(rf.triple(args[0]), l, room);
         gather(ex, &mut d, nrm, |l| l.nondiffuse, &Weight::Lambert, work);
     });
@@ -273,10 +341,11 @@ fn specular(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
     let r = rf.float(args[2]);
     let e = Exponent::of_uniform(r.is_uniform().then(|| specular_exponent(r.at(0))));
     SCRATCH.with_borrow_mut(|scratch| {
-        if scratch.len() < 8 * l {
-            scratch.resize(8 * l, 0.0);
+        let size = 6 * l + 2 * LIGHTING_BLOCK;
+        if scratch.len() < size {
+            scratch.resize(size, 0.0);
         }
-        let (room_n, rest) = scratch[..8 * l].split_at_mut(3 * l);
+        let (room_n, rest) = scratch[..size].split_at_mut(3 * l);
         let (room_v, work) = rest.split_at_mut(3 * l);
         let nrm = planes(rf.triple(args[0]), l, room_n);
         let v = planes(rf.triple(args[1]), l, room_v);
