@@ -150,6 +150,9 @@ pub(crate) struct Facts {
     /// For each entry of `code.globals`: the code sets every lane of it
     /// before anything reads it ([`written_before_read`]).
     pub set_first: Vec<bool>,
+    /// For each register: a variable that the code sets whole before
+    /// anything reads it, so that it need not start at zero.
+    pub var_set_first: Vec<bool>,
     /// The code calls a built-in that differences values over the grid.
     pub differentiates: bool,
 }
@@ -172,6 +175,9 @@ impl Facts {
             reads: reads_of,
             targets,
             set_first: code.globals.iter().map(|&(_, r)| written_before_read(code, r)).collect(),
+            var_set_first: (0..code.regs.len())
+                .map(|r| code.regs[r].kind == RegKind::Var && written_before_read(code, r as Reg))
+                .collect(),
             differentiates: library::differentiates(code),
         }
     }

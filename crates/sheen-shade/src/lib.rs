@@ -466,7 +466,7 @@ impl ShadingContext {
             self.degenerate.clear();
         }
         let rf = &mut self.regs;
-        rf.prepare(code, n);
+        rf.prepare(code, n, &facts.var_set_first);
         for (r, c) in &code.consts {
             let r = *r as usize;
             match c {

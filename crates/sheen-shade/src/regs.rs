@@ -27,10 +27,12 @@ pub(crate) struct RegFile {
 
 impl RegFile {
     /// Sizes every register of `code` for a grid of `n` points, reusing the
-    /// memory of earlier runs. Variables and parameters start at zero;
-    /// temporaries are written before they are read, constants and globals
-    /// are set by the caller, so what a previous grid left in them stays.
-    pub fn prepare(&mut self, code: &Code, n: usize) {
+    /// memory of earlier runs. Variables and parameters start at zero,
+    /// except the variables that `set_first` says the code sets whole before
+    /// reading; temporaries are written before they are read, constants and
+    /// globals are set by the caller, so what a previous grid left in them
+    /// stays.
+    pub fn prepare(&mut self, code: &Code, n: usize, set_first: &[bool]) {
         self.n = n;
         let count = code.regs.len();
         self.f.resize_with(count.max(self.f.len()), Vec::new);
@@ -41,7 +43,8 @@ impl RegFile {
             let lanes = if r.varying { n } else { 1 };
             self.lanes.push(lanes);
             let (f, s) = (&mut self.f[i], &mut self.s[i]);
-            let fresh = matches!(r.kind, RegKind::Var | RegKind::Param);
+            let fresh = matches!(r.kind, RegKind::Var | RegKind::Param)
+                && !(r.ty != sheen_rsl::ValueType::String && set_first.get(i).copied().unwrap_or(false));
             if r.ty == sheen_rsl::ValueType::String {
                 f.clear();
                 let len = lanes * r.len();
