@@ -262,8 +262,16 @@ fn power_by_squaring(w: &mut [f32], base: &[f32], bits: u32) {
     for (w, b) in (&mut wc16).zip(&mut bc16) {
         raise::<16>(w, b, bits);
     }
-    for (w, &b) in wc16.into_remainder().iter_mut().zip(bc16.remainder()) {
-        raise::<1>(std::slice::from_mut(w), &[b], bits);
+    // The last few lanes padded to a vector rather than raised one by one
+    // (a loop over the bits per lane, which small grids of ray hits would
+    // mostly be).
+    let (w, b) = (wc16.into_remainder(), bc16.remainder());
+    if !w.is_empty() {
+        let mut padded = [0.0f32; 16];
+        padded[..b.len()].copy_from_slice(b);
+        let mut out = [0.0f32; 16];
+        raise::<16>(&mut out, &padded, bits);
+        w.copy_from_slice(&out[..w.len()]);
     }
 }
 
