@@ -257,7 +257,7 @@ pub(crate) fn value_type(ty: DeclType) -> Option<ValueType> {
         DeclType::Vector => ValueType::Vector,
         DeclType::Normal => ValueType::Normal,
         DeclType::Matrix => ValueType::Matrix,
-        DeclType::HPoint => return None,
+        DeclType::HPoint | DeclType::MPoint => return None,
     })
 }
 
@@ -310,11 +310,14 @@ pub(crate) fn user_value(p: &sheen_rib::Param) -> Result<ParamValue, String> {
 
 /// PRMan's built-in `background` imager takes `"color color"` and
 /// `"float alpha"`; RSL cannot name a parameter `color`, so the standard
-/// shader calls them `background` and `bgalpha`. `params` with those two
-/// renamed when `program` is such a shader (it has the new names and not
-/// the old), else `None`.
+/// shader calls them `background` and `bgalpha`. Aqsis's `background`
+/// imager takes its colour as `"color bgcolor"` (exporters for Aqsis write
+/// that), which the standard shader's `background` is too. `params` with
+/// those renamed when `program` is such a shader (it has the new names and
+/// not the old), else `None`.
 pub(crate) fn prman_background_params(program: &ShaderProgram, params: &ParamList) -> Option<ParamList> {
-    const ALIASES: [(&str, &str); 2] = [("color", "background"), ("alpha", "bgalpha")];
+    const ALIASES: [(&str, &str); 3] =
+        [("color", "background"), ("alpha", "bgalpha"), ("bgcolor", "background")];
     let renames = |p: &sheen_rib::Param| {
         ALIASES
             .iter()

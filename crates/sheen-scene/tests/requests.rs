@@ -282,6 +282,19 @@ fn the_background_imager_takes_prmans_color_and_alpha() {
 }
 
 #[test]
+fn the_background_imager_takes_aqsis_bgcolor() {
+    // Aqsis's `background` imager names its colour `bgcolor`; scenes
+    // exported for Aqsis (ShortWave's blobby examples) set it so.
+    let (frames, diags) =
+        run("Imager \"background\" \"color bgcolor\" [0.627451 0.627451 0.627451] WorldBegin WorldEnd");
+    assert_eq!(diags, "");
+    let imager = frames[0].options.imager.clone().unwrap();
+    let bound: Vec<(&str, &ParamValue)> =
+        imager.overrides.iter().map(|o| (imager.program.params[o.index].name.as_str(), &o.value)).collect();
+    assert_eq!(bound, [("background", &ParamValue::Floats(vec![0.627451, 0.627451, 0.627451]))]);
+}
+
+#[test]
 fn camera_and_display_options() {
     let o = options(
         "Shutter 0.25 0.75 DepthOfField 8 0.1 5 RelativeDetail 0.5 Quantize \"z\" 65535 0 65535 0\n\
