@@ -56,6 +56,9 @@ pub enum DeclType {
     Normal,
     HPoint,
     Matrix,
+    /// PRMan's `mpoint`: a point given as a 4×4 transformation (a blobby
+    /// element's reference frame, for `"vertex mpoint Pref"`), 16 numbers.
+    MPoint,
 }
 
 impl DeclType {
@@ -70,6 +73,7 @@ impl DeclType {
             DeclType::Normal => "normal",
             DeclType::HPoint => "hpoint",
             DeclType::Matrix => "matrix",
+            DeclType::MPoint => "mpoint",
         }
     }
 
@@ -84,6 +88,7 @@ impl DeclType {
             "normal" => DeclType::Normal,
             "hpoint" => DeclType::HPoint,
             "matrix" => DeclType::Matrix,
+            "mpoint" => DeclType::MPoint,
             _ => return None,
         })
     }
@@ -95,7 +100,7 @@ impl DeclType {
             DeclType::Float | DeclType::Integer | DeclType::String => 1,
             DeclType::Color | DeclType::Point | DeclType::Vector | DeclType::Normal => 3,
             DeclType::HPoint => 4,
-            DeclType::Matrix => 16,
+            DeclType::Matrix | DeclType::MPoint => 16,
         }
     }
 }

@@ -112,6 +112,19 @@ fn prim_var(
         .class
         .or_else(|| standard_declaration(&p.name).and_then(|d| d.class))
         .unwrap_or(VarClass::Uniform);
+    // PRMan's `mpoint` (a blobby element's reference transformation) has
+    // no meaning here yet: the primitive renders without the variable.
+    if decl.ty == DeclType::MPoint {
+        reporter.report(
+            Diagnostic::warning(format!(
+                "`{} {}` on this `{request}`: `mpoint` variables (PRMan's per-element reference transformations) are not supported; ignoring it",
+                Decl { class: Some(class), ..decl },
+                p.name
+            ))
+            .at(p.span),
+        );
+        return None;
+    }
     // RSL has no hpoint: one is kept as float[4] (x·w y·w z·w w).
     let (ty, array) = match value_type(decl.ty) {
         Some(ty) => (ty, decl.array),

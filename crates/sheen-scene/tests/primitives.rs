@@ -557,3 +557,29 @@ fn geometry_teapot_is_the_utah_teapot_in_bezier_patch_meshes() {
         "{diags}"
     );
 }
+
+#[test]
+fn an_mpoint_variable_is_ignored_and_its_blobby_kept() {
+    // PRMan's blobby examples give each element a reference frame as
+    // `"vertex mpoint Pref"` (16 numbers per element); the type is read,
+    // the variable ignored with a warning, and the blobby still renders.
+    let matrix = "1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1";
+    let (frames, diags) = run(&format!(
+        "WorldBegin\nBlobby 2 [1001 0 1001 16 0 2 0 1] [{matrix} {matrix}] [\"\"]\n\"vertex mpoint Pref\" [{matrix} {matrix}]\nWorldEnd"
+    ));
+    assert_eq!(
+        diags,
+        "warning: `vertex mpoint Pref` on this `Blobby`: `mpoint` variables (PRMan's per-element reference transformations) are not supported; ignoring it
+  --> t.rib:3:1
+  |
+3 | \"vertex mpoint Pref\" [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1]
+  | ^^^^^^^^^^^^^^^^^^^^
+
+"
+    );
+    assert_eq!(frames[0].primitives.len(), 1);
+    let Geometry::Blobby { nleaf: 2, vars, .. } = &frames[0].primitives[0].geometry else {
+        panic!("not the blobby")
+    };
+    assert!(vars.list.iter().all(|v| v.name != "Pref"));
+}
