@@ -1,7 +1,10 @@
 //! `Geometry "teapot"` (rib.md §8.12): Martin Newell's teapot as the six
 //! bicubic Bézier patch meshes PRMan's and Aqsis's built-in teapot draw —
 //! body, lid, and the two halves of the handle and of the spout — z up, its
-//! base on z = 0, 3 units high, the spout along +x, the bottom open.
+//! base on z = 0, 3 units high, the spout along +x, the bottom open as
+//! Newell's is. (Aqsis 1.8 adds a seventh mesh, F. Crow's bottom, a cap
+//! from the centre of the base to inside the body: seen from below, its
+//! teapot is closed and Sheen's open.)
 
 /// (nu, nv, the mesh's points: x y z per vertex, u varying fastest).
 pub(crate) const TEAPOT: [(u32, u32, &[f32]); 6] = [
