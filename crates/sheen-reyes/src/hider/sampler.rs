@@ -148,6 +148,9 @@ pub(crate) struct BucketSampler {
     /// Scratch: a moving micropolygon's corners at the ends of the time
     /// strata, and at its motion keys.
     stratum_ends: Vec<StratumEnd>,
+    /// Micropolygons sampled lens stratum by lens stratum (for tests).
+    #[cfg(test)]
+    by_lens_count: usize,
     end_keys: Vec<(usize, usize, f32)>,
     /// The region's samples have their times and lens points.
     blur_ready: bool,
@@ -582,6 +585,15 @@ impl BucketSampler {
                     self.sample_by_time(&motion, corners, key, grid);
                     continue;
                 }
+                // Still but seen through a wide lens: each lens stratum
+                // meets only where the lens shifts the micropolygon for it
+                // (all in front of the near plane, where the lens factors
+                // bound every corner's shift).
+                if times.is_empty() && lo[2] >= near && rx + ry > STRATIFY_BEYOND && self.region.lens_order()
+                {
+                    self.sample_by_lens(&motion, [lo, hi], corners, key, grid);
+                    continue;
+                }
                 let sweep = match key_corners.as_slice() {
                     [still] => Sweep::new(still, still, [0.0; 2], &motion, near),
                     [from, to] => Sweep::new(from, to, [times[0], times[1]], &motion, near),
@@ -737,6 +749,62 @@ impl BucketSampler {
             }
         }
         self.stratum_ends = ends;
+    }
+
+    /// Samples a still micropolygon under depth of field lens stratum by
+    /// lens stratum: each pixel's sample of stratum s sees it shifted by
+    /// its lens point (within the stratum's box of lens points) times the
+    /// lens factor at the corner's depth (within `lens_factors`), so only
+    /// samples under the box so grown can see it. Those are a subset of
+    /// the ones the whole circle of confusion would test and hold every
+    /// sample the exact test passes, so the picture is the same; the cost
+    /// follows the circle of confusion's area once, not once per sample of
+    /// a pixel.
+    #[inline(always)]
+    fn sample_by_lens(
+        &mut self,
+        motion: &Motion,
+        [lo, hi]: [[f32; 3]; 2],
+        corners: [usize; 4],
+        key: u64,
+        grid: &ShadedGrid,
+    ) {
+        let Some(lens) = motion.lens else { return };
+        #[cfg(test)]
+        {
+            self.by_lens_count += 1;
+        }
+        let [f0, f1] = motion.lens_factors;
+        // The shifts l·scale·f over a box of l and a range of f, grouped
+        // as `Lens::shift` computes them: rounding keeps products
+        // monotone, so the corners of the box give the extremes.
+        let shifts = |l0: f32, l1: f32, scale: f32| {
+            let v = [l0 * scale * f0, l0 * scale * f1, l1 * scale * f0, l1 * scale * f1];
+            (
+                v.iter().copied().fold(f32::INFINITY, f32::min),
+                v.iter().copied().fold(f32::NEG_INFINITY, f32::max),
+            )
+        };
+        for s in 0..self.region.strata() {
+            let [lx0, ly0, lx1, ly1] = self.region.lens_bounds(s);
+            if !(lx0 <= lx1 && ly0 <= ly1) {
+                continue;
+            }
+            let (sx0, sx1) = shifts(lx0, lx1, lens.scale[0]);
+            let (sy0, sy1) = shifts(ly0, ly1, lens.scale[1]);
+            let (blo, bhi) = ([lo[0] + sx0, lo[1] + sy0], [hi[0] + sx1, hi[1] + sy1]);
+            let Some((px0, py0, px1, py1)) = self.region.pixels_under(blo, bhi) else { continue };
+            for py in py0..=py1 {
+                let first = self.region.stratum_offset(s, px0, py);
+                let end = first + (px1 - px0) as usize + 1;
+                for start in (first..end).step_by(LANES) {
+                    let samples = &self.region.in_lens;
+                    let covered = motion.covering(samples, start, in_box(samples, start, end, [blo, bhi]));
+                    let index = |region: &SampleRegion, offset| region.lens_sample_at(offset);
+                    self.sample_covered(covered, start, index, motion, corners, key, grid);
+                }
+            }
+        }
     }
 
     /// The time strata (first, last) in which a micropolygon moving
@@ -1803,6 +1871,53 @@ mod tests {
             // The grid covers about 9 pixels, 9 samples each.
             assert!(hit > 60, "only {hit} samples hit");
         }
+    }
+
+    /// A still grid through a wide lens, sampled lens stratum by lens
+    /// stratum, hits exactly the samples whose lens point shifts its
+    /// outline over them (4×4 jittered samples a pixel).
+    #[test]
+    fn a_grid_through_a_wide_lens_hits_the_samples_its_shifted_outline_covers() {
+        let lens = Lens { radius: 0.3, focal_distance: 1.5, scale: [60.0, 50.0] };
+        let g = grid(4, |i, j| [9.1 + 0.8 * i as f32, 10.3 + 0.7 * j as f32]);
+        let mut sampler = BucketSampler::default();
+        let settings = SampleSettings {
+            xs: 4,
+            ys: 4,
+            jitter: true,
+            near: 0.0,
+            far: 10.0,
+            motion: false,
+            lens: Some(lens),
+            depth_filter: DepthFilter::Min,
+            z_threshold: [1.0; 3],
+        };
+        sampler.begin(PixelRect { x0: 0, y0: 0, x1: 24, y1: 24 }, &settings, &SampleOutputs::default());
+        sampler.add_grid(&g);
+        assert_eq!(sampler.by_lens_count, 16, "every micropolygon goes lens stratum by lens stratum");
+        let mut hit = 0;
+        for i in 0..sampler.region.len() {
+            let (mut n, mut h) = (0, sampler.head[i]);
+            while h != NONE {
+                n += 1;
+                h = sampler.pool[h as usize].next;
+            }
+            let c = [0, 4, 24, 20].map(|k| lens.shift(g.pos[k], sampler.region.lens_point(i)));
+            let [x, y] = sampler.region.position(i);
+            let (a, b) = Triangle::new(c[0], c[1], c[2]).zip(Triangle::new(c[0], c[2], c[3])).unwrap();
+            let margin = |t: &Triangle| {
+                t.edges
+                    .iter()
+                    .map(|e| (e.dx * (y - e.sy) - e.dy * (x - e.sx)).abs() / e.dx.hypot(e.dy))
+                    .fold(f32::MAX, f32::min)
+            };
+            if margin(&a).min(margin(&b)) > 0.01 {
+                assert_eq!(n, (a.inside(x, y) || b.inside(x, y)) as usize, "sample {i} at ({x}, {y})");
+            }
+            hit += n;
+        }
+        // The grid covers about 9 pixels, 16 samples each.
+        assert!(hit > 100, "only {hit} samples hit");
     }
 
     /// Samples lying exactly on micropolygon edges, diagonals and vertices

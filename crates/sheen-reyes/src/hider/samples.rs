@@ -69,6 +69,14 @@ pub(crate) struct SampleRegion {
     /// The same in `by_time`'s order: a time stratum's samples along a row
     /// of pixels lie side by side.
     pub(super) in_stratum: SampleLanes,
+    /// Under depth of field, the same for the lens strata (each pixel has
+    /// one sample in each): every pixel's sample in lens stratum s, stratum
+    /// by stratum, pixels row by row; the samples in that order; and the
+    /// box of the lens points of each stratum's samples (lx0, ly0, lx1,
+    /// ly1), which bounds where they see a point shifted.
+    by_lens: Vec<u32>,
+    pub(super) in_lens: SampleLanes,
+    lens_bounds: Vec<[f32; 4]>,
 }
 
 /// Samples component by component, each array followed by `SAMPLE_PAD`
@@ -117,7 +125,11 @@ impl SampleRegion {
             by_time: std::mem::take(&mut self.by_time),
             stratum_of: std::mem::take(&mut self.stratum_of),
             in_stratum: std::mem::take(&mut self.in_stratum),
+            by_lens: std::mem::take(&mut self.by_lens),
+            in_lens: std::mem::take(&mut self.in_lens),
+            lens_bounds: std::mem::take(&mut self.lens_bounds),
         };
+        self.by_lens.clear();
         self.by_time.clear();
         self.stratum_of.clear();
         self.sub.clear();
@@ -207,6 +219,19 @@ impl SampleRegion {
             self.by_time.resize(n, 0);
             self.stratum_of.resize(n, 0);
         }
+        let in_lens = &mut self.in_lens;
+        padded(&mut in_lens.x, lens, f32::NAN);
+        padded(&mut in_lens.y, lens, f32::NAN);
+        padded(&mut in_lens.lens_x, lens, 0.0);
+        padded(&mut in_lens.lens_y, lens, 0.0);
+        in_lens.t.clear();
+        self.by_lens.clear();
+        self.lens_bounds.clear();
+        if lens {
+            self.by_lens.resize(n, 0);
+            self.lens_bounds
+                .resize(count, [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY]);
+        }
         let pixels = (self.gw / xs * (self.gh / ys)) as usize;
         let mut perm = vec![0u32; count];
         let firsts = permutation_firsts(count);
@@ -249,6 +274,13 @@ impl SampleRegion {
                         let [lx, ly] = concentric_disc((a + jx) / xs as f32, (b + jy) / ys as f32);
                         cells.lens_x[i] = lx;
                         cells.lens_y[i] = ly;
+                        let at = stratum as usize * pixels + pixel;
+                        self.by_lens[at] = i as u32;
+                        let in_lens = &mut self.in_lens;
+                        (in_lens.x[at], in_lens.y[at]) = (cells.x[i], cells.y[i]);
+                        (in_lens.lens_x[at], in_lens.lens_y[at]) = (lx, ly);
+                        let b = &mut self.lens_bounds[stratum as usize];
+                        *b = [b[0].min(lx), b[1].min(ly), b[2].max(lx), b[3].max(ly)];
                         if time {
                             let offset = self.stratum_of[i] as usize;
                             strata.lens_x[offset] = lx;
@@ -277,6 +309,26 @@ impl SampleRegion {
         self.shutter.filter(|_| !self.by_time.is_empty())
     }
 
+    /// Whether the samples are also laid out lens stratum by lens stratum
+    /// (under depth of field, once the bucket's lens points are set).
+    #[inline]
+    pub(super) fn lens_order(&self) -> bool {
+        !self.by_lens.is_empty()
+    }
+
+    /// The sample at `offset` in the lens-stratum order.
+    #[inline]
+    pub(super) fn lens_sample_at(&self, offset: usize) -> usize {
+        self.by_lens[offset] as usize
+    }
+
+    /// The box (lx0, ly0, lx1, ly1) of the lens points of lens stratum
+    /// `s`'s samples (empty, lx0 > lx1, when it has none).
+    #[inline]
+    pub(super) fn lens_bounds(&self, s: usize) -> [f32; 4] {
+        self.lens_bounds[s]
+    }
+
     /// The sample at `offset` in the stratum order.
     #[inline]
     pub(super) fn sample_at_offset(&self, offset: usize) -> usize {
@@ -285,7 +337,8 @@ impl SampleRegion {
 
     /// Where the sample of pixel (px, py) in time stratum `s` is in the
     /// stratum order of `by_time` and `in_stratum`: stratum by stratum,
-    /// pixels row by row, so that pixel (px + 1, py) comes next.
+    /// pixels row by row, so that pixel (px + 1, py) comes next. (Lens
+    /// stratum `s` in `by_lens` and `in_lens` is laid out the same.)
     #[inline]
     pub(super) fn stratum_offset(&self, s: usize, px: i32, py: i32) -> usize {
         let pixels = self.pixels();
