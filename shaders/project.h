@@ -35,7 +35,7 @@
 void spherical_projection(point p; output float ss, tt, ds, dt;)
 {
     vector V = normalize(vector(p));
-    ss = (-atan(ycomp(V), -xcomp(V)) + PI) / (2 * PI);
+    ss = (atan(ycomp(V), xcomp(V)) + PI) / (2 * PI);
     tt = 0.5 + asin(clamp(zcomp(V), -1, 1)) / PI;
     ds = filterwidth(ss);
     /* Across the seam ss jumps by 1: use the width of the shifted value. */
@@ -46,7 +46,7 @@ void spherical_projection(point p; output float ss, tt, ds, dt;)
 
 void cylindrical_projection(point p; output float ss, tt, ds, dt;)
 {
-    ss = (-atan(ycomp(p), -xcomp(p)) + PI) / (2 * PI);
+    ss = (atan(ycomp(p), xcomp(p)) + PI) / (2 * PI);
     tt = zcomp(p);
     ds = filterwidth(ss);
     if (ds > 0.5)

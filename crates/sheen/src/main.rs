@@ -64,10 +64,15 @@ enum Command {
         #[arg(long, required = true)]
         format: bool,
     },
-    /// Describe a shader: its type, name and parameters.
+    /// Describe a shader: its type, name and parameters (`--headers`: list
+    /// the standard headers `#include` finds without an include directory).
     Info {
         /// A shader name on the search path, or a path to a .sl file.
-        shader: String,
+        #[arg(required_unless_present = "headers")]
+        shader: Option<String>,
+        /// List the standard headers (and the names each gives) instead.
+        #[arg(long)]
+        headers: bool,
         #[command(flatten)]
         flags: CompilerFlags,
         /// Print JSON instead of text.
@@ -139,8 +144,13 @@ fn main() -> ExitCode {
             print!("{}", rib_format::format(&map, &reporter, &file));
             (false, summary(&reporter, false))
         }
-        Command::Info { shader, flags, json } => {
+        Command::Info { headers: true, .. } => {
+            print!("{}", describe_headers());
+            (false, true)
+        }
+        Command::Info { shader, flags, json, .. } => {
             let reporter = StderrReporter::new(map.clone(), false);
+            let shader = shader.unwrap_or_default();
             if let Some(p) = load_shader(&map, &reporter, &shader, &flags) {
                 print!("{}", if json { describe_json(&p) } else { describe(&p) });
             }
@@ -485,6 +495,37 @@ fn load_shader(
             None
         }
     }
+}
+
+/// `sheen info --headers`: each standard header and the first line of what
+/// its opening comment says it gives.
+fn describe_headers() -> String {
+    let mut out = String::new();
+    for (name, text) in sheen_rsl::STANDARD_HEADERS {
+        // The opening comment's first paragraph, up to its first colon or
+        // full stop: "name — what it gives".
+        let mut words = Vec::new();
+        for line in text.lines().skip_while(|l| !l.contains(&format!("{name} \u{2014} "))) {
+            let l = line.trim().trim_start_matches(['/', '*']).trim();
+            if l.is_empty() {
+                break;
+            }
+            words.push(l.to_string());
+        }
+        let para = words.join(" ");
+        let para = para.split_once(" \u{2014} ").map(|(_, r)| r).unwrap_or("");
+        let mut summary = para.split(':').next().unwrap_or("");
+        // A full stop ends it when a capital follows (so "ch. 11" does not).
+        let b = summary.as_bytes();
+        if let Some(i) = (0..b.len().saturating_sub(2))
+            .find(|&i| b[i] == b'.' && b[i + 1] == b' ' && b[i + 2].is_ascii_uppercase())
+        {
+            summary = &summary[..i];
+        }
+        let summary = summary.trim_end_matches([',', '.']);
+        out.push_str(&format!("{name:16} {summary}\n"));
+    }
+    out
 }
 
 /// `sheen info`'s text: the shader's kind and name, then one parameter a line.
