@@ -21,6 +21,36 @@ use sheen_math::Vec3;
 use sheen_scene::{PrimVars, SubdivisionTag};
 use sheen_shade::Global;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// Maps keyed by vertex indices and pairs of them. Their keys are small
+/// integers the mesh itself numbers, so a multiplicative hash does (the
+/// default SipHash was most of the time spent finding a level's edges).
+type IndexMap<K, V> = HashMap<K, V, BuildHasherDefault<IndexHasher>>;
+
+#[derive(Default)]
+struct IndexHasher(u64);
+
+impl Hasher for IndexHasher {
+    fn finish(&self) -> u64 {
+        // The table indexes by the low bits: fold the high ones in.
+        self.0 ^ (self.0 >> 29)
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(v as u64);
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(26) ^ v).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+}
 
 /// Subdivision steps before the limit projection, at least and at most.
 const STEPS: (usize, usize) = (1, 6);
@@ -47,8 +77,8 @@ struct Level {
     /// Per face corner (as `verts`): the facevarying values.
     facevarying: Vec<f32>,
     /// Edge sharpness by vertex pair, and vertex (corner) sharpness.
-    creases: HashMap<(u32, u32), f32>,
-    corners: HashMap<u32, f32>,
+    creases: IndexMap<(u32, u32), f32>,
+    corners: IndexMap<u32, f32>,
 }
 
 /// Floats per vertex of each kind of data.
@@ -158,8 +188,8 @@ pub(crate) fn build(
         data: interleave(Class::Vertex, n, Some(&camera)),
         varying: interleave(Class::Varying, n, None),
         facevarying: interleave(Class::FaceVarying, verts.len(), None),
-        creases: HashMap::new(),
-        corners: HashMap::new(),
+        creases: IndexMap::default(),
+        corners: IndexMap::default(),
     };
     let boundary = apply_tags(&mut level, tags, problems);
     // Open edges (on one face, or on more than two) are creases, so that
@@ -334,7 +364,7 @@ fn apply_tags(level: &mut Level, tags: &[SubdivisionTag], problems: &mut Vec<Str
 
 /// The edges of a level, each with its faces and sharpness.
 fn edges_of(level: &Level) -> Vec<Edge> {
-    let mut index: HashMap<(u32, u32), usize> = HashMap::new();
+    let mut index: IndexMap<(u32, u32), usize> = IndexMap::default();
     let mut edges: Vec<Edge> = vec![];
     for f in 0..level.origin.len() {
         let vs = &level.verts[level.start[f]..level.start[f + 1]];
@@ -453,7 +483,7 @@ fn subdivide(level: &Level, strides: Strides) -> Level {
         }
         out
     };
-    let edge_of: HashMap<(u32, u32), usize> =
+    let edge_of: IndexMap<(u32, u32), usize> =
         edges.iter().enumerate().map(|(k, e)| (key(e.a, e.b), k)).collect();
     let mut next = Level {
         data: apply(&smooth_stencils, &level.data, strides.vertex),
