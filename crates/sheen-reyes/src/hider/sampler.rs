@@ -158,6 +158,8 @@ pub(crate) struct BucketSampler {
     /// weeding out samples already nearer than a moving micropolygon
     /// several at once.
     opaque_z_by_time: Vec<f32>,
+    /// Under depth of field: the same in the lens-stratum order.
+    opaque_z_by_lens: Vec<f32>,
     key_corners: Vec<[[f32; 3]; 4]>,
 }
 
@@ -403,6 +405,12 @@ impl BucketSampler {
                 self.opaque_z_by_time.resize(by_time.len() + SAMPLE_PAD, f32::INFINITY);
                 for (i, &offset) in by_time.iter().enumerate() {
                     self.opaque_z_by_time[offset as usize] = z[i];
+                }
+                let by_lens = &self.region.lens_stratum_of;
+                self.opaque_z_by_lens.clear();
+                self.opaque_z_by_lens.resize(by_lens.len() + SAMPLE_PAD, f32::INFINITY);
+                for (i, &offset) in by_lens.iter().enumerate() {
+                    self.opaque_z_by_lens[offset as usize] = z[i];
                 }
             }
             self.add_blurred_micropolygons(grid, lens);
@@ -785,6 +793,9 @@ impl BucketSampler {
                 v.iter().copied().fold(f32::NEG_INFINITY, f32::max),
             )
         };
+        // Nothing of the micropolygon is nearer than its nearest corner
+        // (less the rounding of the exact test's depth).
+        let z_near = lo[2] - (1e-5 * lo[2].abs() + 1e-30);
         for s in 0..self.region.strata() {
             let [lx0, ly0, lx1, ly1] = self.region.lens_bounds(s);
             if !(lx0 <= lx1 && ly0 <= ly1) {
@@ -799,7 +810,11 @@ impl BucketSampler {
                 let end = first + (px1 - px0) as usize + 1;
                 for start in (first..end).step_by(LANES) {
                     let samples = &self.region.in_lens;
-                    let covered = motion.covering(samples, start, in_box(samples, start, end, [blo, bhi]));
+                    let mut live = in_box(samples, start, end, [blo, bhi]);
+                    if !self.all_depths {
+                        live &= not_nearer(&self.opaque_z_by_lens, start, z_near);
+                    }
+                    let covered = motion.covering(samples, start, live);
                     let index = |region: &SampleRegion, offset| region.lens_sample_at(offset);
                     self.sample_covered(covered, start, index, motion, corners, key, grid);
                 }
@@ -1157,6 +1172,9 @@ impl BucketSampler {
             self.opaque_changed = true;
             if let Some(&offset) = self.region.stratum_of.get(idx) {
                 self.opaque_z_by_time[offset as usize] = z;
+            }
+            if let Some(&offset) = self.region.lens_stratum_of.get(idx) {
+                self.opaque_z_by_lens[offset as usize] = z;
             }
             self.opaque_key[idx] = key;
             self.opaque_rgba[idx] = if matte { [0.0; 4] } else { [ci[0], ci[1], ci[2], 1.0] };

@@ -75,6 +75,8 @@ pub(crate) struct SampleRegion {
     /// box of the lens points of each stratum's samples (lx0, ly0, lx1,
     /// ly1), which bounds where they see a point shifted.
     by_lens: Vec<u32>,
+    /// Its inverse: per sample, where it is in `by_lens`.
+    pub(super) lens_stratum_of: Vec<u32>,
     pub(super) in_lens: SampleLanes,
     lens_bounds: Vec<[f32; 4]>,
 }
@@ -126,10 +128,12 @@ impl SampleRegion {
             stratum_of: std::mem::take(&mut self.stratum_of),
             in_stratum: std::mem::take(&mut self.in_stratum),
             by_lens: std::mem::take(&mut self.by_lens),
+            lens_stratum_of: std::mem::take(&mut self.lens_stratum_of),
             in_lens: std::mem::take(&mut self.in_lens),
             lens_bounds: std::mem::take(&mut self.lens_bounds),
         };
         self.by_lens.clear();
+        self.lens_stratum_of.clear();
         self.by_time.clear();
         self.stratum_of.clear();
         self.sub.clear();
@@ -226,9 +230,11 @@ impl SampleRegion {
         padded(&mut in_lens.lens_y, lens, 0.0);
         in_lens.t.clear();
         self.by_lens.clear();
+        self.lens_stratum_of.clear();
         self.lens_bounds.clear();
         if lens {
             self.by_lens.resize(n, 0);
+            self.lens_stratum_of.resize(n, 0);
             self.lens_bounds
                 .resize(count, [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY]);
         }
@@ -276,6 +282,7 @@ impl SampleRegion {
                         cells.lens_y[i] = ly;
                         let at = stratum as usize * pixels + pixel;
                         self.by_lens[at] = i as u32;
+                        self.lens_stratum_of[i] = at as u32;
                         let in_lens = &mut self.in_lens;
                         (in_lens.x[at], in_lens.y[at]) = (cells.x[i], cells.y[i]);
                         (in_lens.lens_x[at], in_lens.lens_y[at]) = (lx, ly);
