@@ -1,5 +1,6 @@
 //! The noise family (rsl.md §9.2): gradient ("Perlin") noise in one to four
-//! dimensions mapped to [0, 1], its periodic form `pnoise`, cellular noise
+//! dimensions mapped to [0, 1] with the spread of Aqsis 1.8's (docs/noise.md),
+//! its periodic form `pnoise`, cellular noise
 //! constant on each unit cell, and `random()`. All are pure functions of their inputs, so results are
 //! the same on every grid, bucket, thread and frame.
 
@@ -231,7 +232,8 @@ trait Field {
     fn at<const D: usize>(x: [f32; 4], seed: u32) -> f32;
 }
 
-/// `noise()`: gradient noise mapped to [0, 1].
+/// `noise()`: gradient noise mapped about 0.5 (clamped to [0, 1] by the
+/// caller).
 struct Noise;
 
 impl Field for Noise {
@@ -252,7 +254,9 @@ impl Field for CellNoise {
 }
 
 /// Signed gradient noise in `dims` dimensions, zero at lattice points,
-/// within about [−1, 1].
+/// scaled to the spread of Aqsis's (see [`AMPLITUDE`]): standard deviation
+/// about 0.24 to 0.26, within about [−1.15, 1.15] and outside [−1, 1] at a
+/// few points in a million.
 #[inline(always)]
 pub(crate) fn gradient(x: [f32; 4], dims: usize, seed: u32) -> f32 {
     dispatch(x, dims, seed, |_, c| c)
@@ -318,8 +322,17 @@ fn lattice_noise<const D: usize, const C: usize>(
         }
         total += weight * dot;
     }
-    total * [1.0, 2.0, 1.12, 1.07, 1.09][D]
+    total * AMPLITUDE[D]
 }
+
+/// The scale of [`lattice_noise`]'s sum in each number of dimensions, so
+/// that `noise = 0.5 + 0.5 · AMPLITUDE[D] · sum` has the spread Aqsis 1.8's
+/// noise has, measured on an oblique plane of a million points (standard
+/// deviation 0.1205, 0.1217, 0.1262 and 0.1294 in one to four dimensions;
+/// docs/noise.md has the table and the scene). Each is that figure over the
+/// unscaled sum's own spread on the same points. A few points in a thousand
+/// of the 2-D and 4-D noise then fall outside [0, 1] and are clamped.
+const AMPLITUDE: [f32; 5] = [1.0, 1.7070, 1.3778, 1.3172, 1.3222];
 
 #[inline(always)]
 fn cell(x: [f32; 4], dims: usize, seed: u32) -> f32 {
@@ -372,8 +385,7 @@ mod tests {
             let seed = dims as u32 % 3;
             let (mut sum, mut lo, mut hi) = (0.0f64, f32::MAX, f32::MIN);
             for x in points(dims) {
-                // Unclamped: the range is the noise's own.
-                let v = 0.5 + 0.5 * gradient(x, dims, seed);
+                let v = noise_at(x, dims, seed);
                 sum += v as f64;
                 lo = lo.min(v);
                 hi = hi.max(v);
@@ -381,6 +393,103 @@ mod tests {
             let mean = sum / 1e6;
             assert!((mean - 0.5).abs() < 0.02, "{dims}-D: mean {mean}");
             assert!(lo >= 0.0 && hi <= 1.0 && hi - lo > 0.5, "{dims}-D: range {lo}..{hi}");
+        }
+    }
+
+    /// Points of an oblique plane through `dims` dimensions, as the
+    /// measuring scene samples it: a 1024×1024 grid of spacing 0.25 at
+    /// frequency 1.7, the third coordinate 0.61x + 0.37y + 0.3, the fourth
+    /// 0.53x − 0.71y + 0.2 (1-D: x + 67.3y, a long line folded into rows).
+    fn plane(dims: usize) -> impl Iterator<Item = [f32; 4]> {
+        (0..1024 * 1024).map(move |k| {
+            let f = |i: u32| (((i as f64) + 0.5) * 0.25 - 128.0) * 1.7;
+            let (x, y) = (f(k % 1024), f(k / 1024));
+            let v = match dims {
+                1 => [x + 67.3 * y, 0.0, 0.0, 0.0],
+                2 => [x, y, 0.0, 0.0],
+                _ => [x, y, 0.61 * x + 0.37 * y + 0.3, 0.53 * x - 0.71 * y + 0.2],
+            };
+            v.map(|c| c as f32)
+        })
+    }
+
+    /// Mean, standard deviation, least and greatest of `f` over the plane.
+    fn plane_stats(dims: usize, f: impl Fn([f32; 4]) -> f32) -> [f64; 4] {
+        let (mut sum, mut sq, mut lo, mut hi) = (0.0f64, 0.0f64, f64::MAX, f64::MIN);
+        let mut n = 0.0;
+        for x in plane(dims) {
+            let v = f(x) as f64;
+            sum += v;
+            sq += v * v;
+            lo = lo.min(v);
+            hi = hi.max(v);
+            n += 1.0;
+        }
+        let mean = sum / n;
+        [mean, (sq / n - mean * mean).sqrt(), lo, hi]
+    }
+
+    /// Aqsis 1.8's standard deviation of `noise()` on the plane
+    /// [`plane`] samples, in one to four dimensions (docs/noise.md).
+    const AQSIS_STD: [f64; 4] = [0.1205, 0.1217, 0.1262, 0.1294];
+
+    /// `noise()` and `pnoise()` as a shader gets them (clamped) at `x`.
+    fn noise_at(x: [f32; 4], dims: usize, seed: u32) -> f32 {
+        (match dims {
+            1 => Noise::at::<1>(x, seed),
+            2 => Noise::at::<2>(x, seed),
+            3 => Noise::at::<3>(x, seed),
+            _ => Noise::at::<4>(x, seed),
+        })
+        .clamp(0.0, 1.0)
+    }
+
+    fn pnoise_at(x: [f32; 4], dims: usize, seed: u32, p: [f32; 4]) -> f32 {
+        match dims {
+            1 => periodic::<1>(x, p, seed),
+            2 => periodic::<2>(x, p, seed),
+            3 => periodic::<3>(x, p, seed),
+            _ => periodic::<4>(x, p, seed),
+        }
+    }
+
+    fn assert_like_aqsis(what: &str, dims: usize, [mean, std, lo, hi]: [f64; 4]) {
+        let want = AQSIS_STD[dims - 1];
+        assert!((std / want - 1.0).abs() < 0.03, "{what}, {dims}-D: std {std}, Aqsis {want}");
+        assert!((mean - 0.5).abs() < 0.005, "{what}, {dims}-D: mean {mean}");
+        assert!(lo >= 0.0 && hi <= 1.0, "{what}, {dims}-D: range {lo}..{hi}");
+        // Most of the unit range is reached, as Aqsis's is.
+        assert!(lo < 0.2 && hi > 0.8, "{what}, {dims}-D: range {lo}..{hi}");
+    }
+
+    /// The spread Aqsis gives, for each component seed (the components
+    /// of vector and colour noise) and for pnoise with periods long enough
+    /// to hold many lattice cells of the plane.
+    #[test]
+    fn noise_spread_on_a_plane_matches_aqsis() {
+        for dims in 1..=4 {
+            for seed in 0..3 {
+                assert_like_aqsis(
+                    &format!("noise seed {seed}"),
+                    dims,
+                    plane_stats(dims, |x| noise_at(x, dims, seed)),
+                );
+            }
+            let p = [[4096.0; 4], [256.0; 4], [64.0; 4], [32.0; 4]][dims - 1];
+            assert_like_aqsis("pnoise", dims, plane_stats(dims, |x| pnoise_at(x, dims, 1, p)));
+        }
+    }
+
+    /// The unclamped noise leaves [0, 1] at only a few points in a million
+    /// (so the clamp is a rare flattening of the highest peaks, and the
+    /// noise stays continuous).
+    #[test]
+    fn noise_is_clamped_at_few_points() {
+        for dims in 1..=4 {
+            let raw = |x| 0.5 + 0.5 * gradient(x, dims, 0);
+            let [out, ..] = plane_stats(dims, |x| if (0.0..=1.0).contains(&raw(x)) { 0.0 } else { 1.0 });
+            let [_, _, lo, hi] = plane_stats(dims, raw);
+            assert!(out < 1e-4 && lo > -0.15 && hi < 1.15, "{dims}-D: {out} clamped, range {lo}..{hi}");
         }
     }
 

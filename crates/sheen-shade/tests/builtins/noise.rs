@@ -73,6 +73,62 @@ fn noise_lies_in_zero_one_with_mean_one_half() {
     }
 }
 
+/// The spread of `noise()` and `pnoise()` through shaders, on 60,000
+/// random points of an oblique plane (other points than the library's own
+/// test and the measuring scene use): standard deviation within 5% of
+/// Aqsis 1.8's (0.1205, 0.1217, 0.1262, 0.1294 in one to four
+/// dimensions; docs/noise.md), mean 0.5, within [0, 1]; `2 * noise - 1`
+/// (the usual `snoise`) twice that spread about 0.
+#[test]
+fn noise_spread_matches_aqsis() {
+    let mut r = Lcg(5);
+    let pts: Vec<[f32; 3]> =
+        (0..60_000).map(|_| [r.next(-300.0, 300.0), r.next(-300.0, 300.0), 0.0]).collect();
+    let coords = "float x = xcomp(P), y = ycomp(P); point Q = point(x, y, 0.43 * x - 0.29 * y + 0.17); \
+                  float w = 0.31 * x + 0.57 * y - 0.4;";
+    // (the expression, its dimensions)
+    let cases = [
+        ("float noise(x + 53.1 * y)", 1),
+        ("float noise(x, y)", 2),
+        ("float noise(Q)", 3),
+        ("float noise(Q, w)", 4),
+        ("float pnoise(x + 53.1 * y, 5000)", 1),
+        ("float pnoise(x, y, 300, 300)", 2),
+        ("float pnoise(Q, point(70, 70, 70))", 3),
+        ("float pnoise(Q, w, point(30, 30, 30), 30)", 4),
+        ("color noise(Q)", 3),
+        ("color noise(x, y)", 2),
+        ("vector noise(x + 53.1 * y)", 1),
+        ("point noise(Q, w)", 4),
+        ("2 * float noise(Q) - 1", 3),
+        ("2 * float noise(x, y) - 1", 2),
+    ];
+    let aqsis = [0.1205, 0.1217, 0.1262, 0.1294];
+    for (e, dims) in cases {
+        let body = if e.starts_with("vector") || e.starts_with("point") {
+            format!("{coords} vector v = {e}; Ci = color(xcomp(v), ycomp(v), zcomp(v));")
+        } else {
+            format!("{coords} Ci = {e};")
+        };
+        let out = run_at(&body, &pts);
+        let comps = if e.starts_with("float") || e.starts_with('2') { 1 } else { 3 };
+        // `2 * noise - 1` spreads twice as far about 0 within [-1, 1].
+        let (centre, scale) = if e.starts_with('2') { (0.0, 2.0) } else { (0.5, 1.0) };
+        for c in 0..comps {
+            let vals: Vec<f64> = out.iter().map(|v| v[c] as f64).collect();
+            let n = vals.len() as f64;
+            let mean = vals.iter().sum::<f64>() / n;
+            let std = (vals.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n).sqrt();
+            let (lo, hi) = vals.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+            let want = scale * aqsis[dims - 1];
+            assert!((std / want - 1.0).abs() < 0.05, "{e}: component {c} has std {std}, Aqsis {want}");
+            assert!((mean - centre).abs() < 0.01 * scale, "{e}: component {c} has mean {mean}");
+            let (bot, top) = (centre - 0.5 * scale, centre + 0.5 * scale);
+            assert!(lo >= bot && hi <= top, "{e}: component {c} ranges {lo}..{hi}");
+        }
+    }
+}
+
 #[test]
 fn gradient_noise_is_one_half_at_lattice_points() {
     let pts: Vec<[f32; 3]> =
