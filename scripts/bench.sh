@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Renders the four benchmark scenes of ../shared/bench RUNS times each (3 by
-# default) with the release build and prints, per scene, the median
+# Renders the benchmark scenes that bench/make_scenes.py writes RUNS times
+# each (3 by default) with the release build and prints, per scene, the median
 # wall-clock time, the median CPU time (user + system: what a loaded machine
 # changes least) and the largest peak memory. Shaders are compiled from
 # source on every run (the shader cache is off), as the targets require.
@@ -22,8 +22,7 @@ if [ "${1:-}" = --scaling ]; then
     exec scripts/scaling.sh "$@"
 fi
 runs=${1:-3}
-bench=${BENCH_DIR:-../shared/bench}
-[ -d "$bench" ] || bench=/work/shared/bench
+bench=bench
 sheen=${SHEEN:-}
 if [ -z "$sheen" ]; then
     cargo build --release -q -p sheen

@@ -2,7 +2,7 @@
 # The scaling benchmark (`scripts/bench.sh --scaling` runs it): does the cost
 # grow only with the work?
 #
-#   spheres  ../shared/bench's 64 spheres at 1×, 4× and 16× the pixels
+#   spheres  bench/make_scenes.py's 64 spheres at 1×, 4× and 16× the pixels
 #            (`Format` scaled, the same view and 4×4 samples a pixel);
 #            work = pixels × samples.
 #   mesh     the same torus knot at 200 K, 800 K and 3.2 M quads (written
@@ -27,8 +27,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${1:-3}
-bench=${BENCH_DIR:-../shared/bench}
-[ -d "$bench" ] || bench=/work/shared/bench
+bench=bench
 sheen=${SHEEN:-}
 if [ -z "$sheen" ]; then
     cargo build --release -q -p sheen

@@ -33,7 +33,7 @@ class Config:
     """Every path the steps use, derived from the command line."""
 
     def __init__(self, args):
-        self.mirrors = os.path.abspath(args.mirrors)
+        self.mirrors = os.path.abspath(args.mirrors) if args.mirrors else None
         self.out = os.path.abspath(args.out)
         sheen = args.sheen or os.path.join(REPO_ROOT, 'target', 'release', 'sheen')
         self.sheen = os.path.abspath(sheen)   # renders run in their own dirs
@@ -87,6 +87,8 @@ def check_inputs(cfg, step):
     """Fail early, with a hint, rather than with a traceback halfway."""
     if cfg.jobs < 1:
         sys.exit('--jobs must be at least 1')
+    if step in ('all', 'extract') and cfg.mirrors is None:
+        sys.exit('which mirrors? give --mirrors DIR (or set SHEEN_CORPUS_MIRRORS)')
     if step in ('all', 'extract') and not os.path.isdir(cfg.mirrors):
         sys.exit('no mirrors directory %s (give --mirrors DIR)' % cfg.mirrors)
     if step in ('all', 'compile', 'render', 'selftest') and not os.access(cfg.sheen, os.X_OK):
@@ -100,8 +102,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('step', nargs='?', default='all',
                     choices=['all', 'extract', 'compile', 'render', 'report', 'selftest'])
-    ap.add_argument('--mirrors', default='/work/.mirror',
-                    help='bare git mirrors, one owner+name dir each (default %(default)s)')
+    ap.add_argument('--mirrors', default=os.environ.get('SHEEN_CORPUS_MIRRORS'),
+                    help='bare git mirrors, one owner+name dir each (default $SHEEN_CORPUS_MIRRORS; '
+                    'needed by the extract step)')
     ap.add_argument('--out', default='/tmp/shader_corpus', help='work and report dir (default %(default)s)')
     ap.add_argument('--sheen', default=None, help='sheen binary (default target/release/sheen of this repository)')
     ap.add_argument('--jobs', type=int, default=2, help='compiles/renders at once (default %(default)s)')

@@ -1,6 +1,6 @@
 //! Shading throughput on one core: `plastic` and the noise marble of the
 //! `displaced` benchmark scene (`marbleprobe`: five octaves of 3-D noise)
-//! under the three lights of `../shared/bench` (ambient, distant, point),
+//! under the three lights of `bench/make_scenes.py` (ambient, distant, point),
 //! on the grid of a 32×32-micropolygon patch (33×33 points), as REYES
 //! dices it. Reported as shaded points per second of the benchmark thread's
 //! own CPU time (on Linux; wall time elsewhere), so that other work on a
@@ -113,7 +113,7 @@ fn shading(c: &mut Criterion<ThreadCpu>) {
     let amb = shader("shaders/ambientlight.sl");
     let dist = shader("shaders/distantlight.sl");
     let point = shader("shaders/pointlight.sl");
-    // The lights of ../shared/bench/make_scenes.py.
+    // The lights of bench/make_scenes.py.
     let a = [set(&amb, "intensity", &[0.08])];
     let d = [
         set(&dist, "intensity", &[0.9]),
