@@ -1,5 +1,5 @@
 //! The stack of masks of active points that varying control flow pushes
-//! and pops (DESIGN.md, decision 2). The bottom mask is the whole grid.
+//! and pops (ARCHITECTURE.md, decision 2). The bottom mask is the whole grid.
 
 use crate::lanes::Plane;
 

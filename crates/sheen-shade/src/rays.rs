@@ -1,4 +1,4 @@
-//! What shading asks of a ray tracer and what it gets back (DESIGN.md
+//! What shading asks of a ray tracer and what it gets back (ARCHITECTURE.md
 //! decision 6): a shader's ray calls (`trace`, `transmission`,
 //! `occlusion`, `indirectdiffuse`, `gather`, `environment("raytrace")`,
 //! `shadow("raytrace")`, traced light shadows) make one [`RayQuery`] for

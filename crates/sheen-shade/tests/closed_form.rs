@@ -1,5 +1,5 @@
 //! Shading on hand-built grids, checked against the closed form of each
-//! illumination model (DESIGN.md: "tests that mean something").
+//! illumination model (ARCHITECTURE.md, Testing).
 
 use sheen_diag::{CollectingReporter, SourceMap};
 use sheen_math::{Color, Matrix, Vec3};

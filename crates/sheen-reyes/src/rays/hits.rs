@@ -1,4 +1,4 @@
-//! Ray hits as grids of shading points (DESIGN.md decision 6): the hits
+//! Ray hits as grids of shading points (ARCHITECTURE.md decision 6): the hits
 //! of one batch on one object are laid out as one grid — a block per hit,
 //! its values interpolated from the diced grid it landed on — and shaded
 //! by that object's own shaders with its own lights. When a shader of the

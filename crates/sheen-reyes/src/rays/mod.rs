@@ -1,4 +1,4 @@
-//! Ray tracing for shaders (DESIGN.md decision 6): the frame's
+//! Ray tracing for shaders (ARCHITECTURE.md decision 6): the frame's
 //! [`RayTracer`]. REYES still makes the camera's picture; rays answer what
 //! shaders ask about the rest of the scene. The geometry every ray can
 //! see is diced up front by the same code as the camera's grids

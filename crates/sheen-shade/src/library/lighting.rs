@@ -22,7 +22,7 @@ pub(super) fn lookup(imp: &str) -> Option<BuiltinFn> {
 }
 
 /// The exponent of the highlight for a roughness: 8/roughness, the PRMan
-/// look that Aqsis and BMRT reproduce (DESIGN.md).
+/// look that Aqsis and BMRT reproduce (ARCHITECTURE.md, `sheen-shade`).
 #[inline]
 pub(crate) fn specular_exponent(roughness: f32) -> f32 {
     8.0 / roughness

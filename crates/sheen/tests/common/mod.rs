@@ -1,5 +1,5 @@
 //! Helpers for the closed-form tests: the orthographic sphere layout of
-//! DESIGN.md rendered by the `sheen` binary, and the error against a model.
+//! ARCHITECTURE.md (Testing) rendered by the `sheen` binary, and the error against a model.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
