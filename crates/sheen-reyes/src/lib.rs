@@ -7,7 +7,7 @@
 //! (this crate knows no file formats).
 //!
 //! How a primitive becomes pixels: each primitive starts as one or more
-//! [`dice::surface::Surface`]s in camera space — the quadrics, patches, NURBS and
+//! `dice::surface::Surface`s in camera space — the quadrics, patches, NURBS and
 //! curves as parametric pieces of their domains, polygons, subdivision
 //! surfaces and blobs as meshes whose quads gather into lattices, points as
 //! batches of discs; the splitter culls them by depth and screen, splits

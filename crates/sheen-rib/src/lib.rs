@@ -8,7 +8,7 @@
 //! arguments checked against the request's shape (rib.md §12) and the
 //! parameter list typed by inline declarations, `Declare` and the standard
 //! tokens ([`ParamList`]). Every token keeps its [`Span`](sheen_diag::Span)
-//! into the text registered in the [`SourceMap`](sheen_diag::SourceMap).
+//! into the text registered in the [`SourceMap`].
 //! The reader also steers the stream as its consumer asks: it records
 //! `ObjectBegin`/`ArchiveBegin` blocks ([`Recording`]), holds back the
 //! requests of conditional branches not taken, reads archives, recordings

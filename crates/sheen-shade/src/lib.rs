@@ -44,7 +44,7 @@ use std::sync::Arc;
 pub struct ShadingEnv<'a> {
     pub world_to_camera: Matrix,
     pub camera_to_screen: Matrix,
-    /// Screen → NDC (x, y in [0,1], y down).
+    /// Screen → NDC (x, y in \[0,1\], y down).
     pub screen_to_ndc: Matrix,
     /// NDC → raster (pixels).
     pub ndc_to_raster: Matrix,

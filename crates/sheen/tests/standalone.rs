@@ -11,11 +11,7 @@ use std::path::{Path, PathBuf};
 
 /// The needles, built so that this file does not contain them itself.
 fn needles() -> Vec<String> {
-    vec![
-        [".", "./shared"].concat(),
-        ["/wo", "rk/"].concat(),
-        ["/ro", "ot/"].concat(),
-    ]
+    vec![[".", "./shared"].concat(), ["/wo", "rk/"].concat(), ["/ro", "ot/"].concat()]
 }
 
 fn walk(dir: &Path, files: &mut Vec<PathBuf>) {

@@ -460,12 +460,12 @@ impl BucketSampler {
             });
         }
         (cells.y0..=cells.y1).all(|gy| {
-                let row = self.region.index_of_cell(cells.x0, gy);
-                // A row's farthest at once (no branch per sample: it
-                // vectorizes); opaque depths are never NaN.
-                let row = &self.opaque_z[row..=row + (cells.x1 - cells.x0) as usize];
-                row.iter().fold(f32::NEG_INFINITY, |m, &o| m.max(o)) < z
-            })
+            let row = self.region.index_of_cell(cells.x0, gy);
+            // A row's farthest at once (no branch per sample: it
+            // vectorizes); opaque depths are never NaN.
+            let row = &self.opaque_z[row..=row + (cells.x1 - cells.x0) as usize];
+            row.iter().fold(f32::NEG_INFINITY, |m, &o| m.max(o)) < z
+        })
     }
 
     #[inline(always)]
