@@ -1,10 +1,10 @@
 //! The repository stands alone: no file in it names a place outside it.
 //!
 //! Walks the whole tree (skipping `target/` and `.git`) and fails on any
-//! file that mentions a sibling folder (`../shared`) or an absolute path
-//! of the machine it was written on (`/work/`, `/root/`). A clone in an
-//! empty folder has none of those, so every link, script default and
-//! comment must point inside the repository.
+//! file that mentions the workplace's shared sibling folder or an absolute
+//! path of the machine it was written on (its work and home folders; see
+//! [`needles`]). A clone in an empty folder has none of those, so every
+//! link, script default and comment must point inside the repository.
 
 use std::fs;
 use std::path::{Path, PathBuf};
