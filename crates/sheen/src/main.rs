@@ -371,11 +371,7 @@ fn holds_rib(path: &Path) -> bool {
         Some(b) if b >= 0x80 => true,
         Some(_) => {
             let word: String = rest.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
-            if sheen_rib::is_request(&word) {
-                true
-            } else {
-                by_name && word.is_empty()
-            }
+            sheen_rib::is_request(&word) || by_name
         }
         None => by_name,
     }

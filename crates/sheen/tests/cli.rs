@@ -234,7 +234,12 @@ error: `Sides` must be 1 or 2, not 3
 "
     );
     assert_eq!(o.status.code(), Some(1));
+    // A .rib whose first word is a misspelt request is still read as RIB.
+    std::fs::write(dir.join("typo.rib"), "Sphre 1 -1 1 360\n").unwrap();
+    let o = sheen(&dir, &["check", "typo.rib"]);
+    assert!(stderr(&o).starts_with("warning: unknown request `Sphre`; skipping it\n"), "{}", stderr(&o));
     std::fs::write(dir.join("lost.rib"), "Format 8 8 1\nSphere 1 -1 1 360\nWorldEnd\n").unwrap();
+
     let o = sheen(&dir, &["check", "lost.rib"]);
     assert!(
         stderr(&o).starts_with("error: `Sphere` outside a world block is ignored\n  --> lost.rib:2:1\n"),
