@@ -406,12 +406,6 @@ impl BucketSampler {
                 for (i, &offset) in by_time.iter().enumerate() {
                     self.opaque_z_by_time[offset as usize] = z[i];
                 }
-                let by_lens = &self.region.lens_stratum_of;
-                self.opaque_z_by_lens.clear();
-                self.opaque_z_by_lens.resize(by_lens.len() + SAMPLE_PAD, f32::INFINITY);
-                for (i, &offset) in by_lens.iter().enumerate() {
-                    self.opaque_z_by_lens[offset as usize] = z[i];
-                }
             }
             self.add_blurred_micropolygons(grid, lens);
         } else if grid.smooth {
@@ -597,7 +591,10 @@ impl BucketSampler {
                 // meets only where the lens shifts the micropolygon for it
                 // (all in front of the near plane, where the lens factors
                 // bound every corner's shift).
-                if times.is_empty() && lo[2] >= near && rx + ry > STRATIFY_BEYOND && self.region.lens_order()
+                if times.is_empty()
+                    && lo[2] >= near
+                    && rx + ry > STRATIFY_BEYOND
+                    && self.region.has_lens_strata()
                 {
                     self.sample_by_lens(&motion, [lo, hi], corners, key, grid);
                     continue;
@@ -778,6 +775,15 @@ impl BucketSampler {
         grid: &ShadedGrid,
     ) {
         let Some(lens) = motion.lens else { return };
+        if self.region.build_lens_order() {
+            // From now on hits keep it current.
+            let (by_lens, z) = (&self.region.lens_stratum_of, &self.opaque_z);
+            self.opaque_z_by_lens.clear();
+            self.opaque_z_by_lens.resize(by_lens.len() + SAMPLE_PAD, f32::INFINITY);
+            for (i, &offset) in by_lens.iter().enumerate() {
+                self.opaque_z_by_lens[offset as usize] = z[i];
+            }
+        }
         #[cfg(test)]
         {
             self.by_lens_count += 1;

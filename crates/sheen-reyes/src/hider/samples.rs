@@ -70,12 +70,15 @@ pub(crate) struct SampleRegion {
     /// of pixels lie side by side.
     pub(super) in_stratum: SampleLanes,
     /// Under depth of field, the same for the lens strata (each pixel has
-    /// one sample in each): every pixel's sample in lens stratum s, stratum
-    /// by stratum, pixels row by row; the samples in that order; and the
-    /// box of the lens points of each stratum's samples (lx0, ly0, lx1,
-    /// ly1), which bounds where they see a point shifted.
+    /// one sample in each), made only when a micropolygon first needs it
+    /// ([`SampleRegion::build_lens_order`]): every pixel's sample in lens
+    /// stratum s, stratum by stratum, pixels row by row; the samples in
+    /// that order; and the box of the lens points of each stratum's
+    /// samples (lx0, ly0, lx1, ly1), which bounds where they see a point
+    /// shifted. `lens_slot` holds each sample's place in that order until
+    /// then, `lens_stratum_of` after.
+    lens_slot: Vec<u32>,
     by_lens: Vec<u32>,
-    /// Its inverse: per sample, where it is in `by_lens`.
     pub(super) lens_stratum_of: Vec<u32>,
     pub(super) in_lens: SampleLanes,
     lens_bounds: Vec<[f32; 4]>,
@@ -127,11 +130,13 @@ impl SampleRegion {
             by_time: std::mem::take(&mut self.by_time),
             stratum_of: std::mem::take(&mut self.stratum_of),
             in_stratum: std::mem::take(&mut self.in_stratum),
+            lens_slot: std::mem::take(&mut self.lens_slot),
             by_lens: std::mem::take(&mut self.by_lens),
             lens_stratum_of: std::mem::take(&mut self.lens_stratum_of),
             in_lens: std::mem::take(&mut self.in_lens),
             lens_bounds: std::mem::take(&mut self.lens_bounds),
         };
+        self.lens_slot.clear();
         self.by_lens.clear();
         self.lens_stratum_of.clear();
         self.by_time.clear();
@@ -223,20 +228,11 @@ impl SampleRegion {
             self.by_time.resize(n, 0);
             self.stratum_of.resize(n, 0);
         }
-        let in_lens = &mut self.in_lens;
-        padded(&mut in_lens.x, lens, f32::NAN);
-        padded(&mut in_lens.y, lens, f32::NAN);
-        padded(&mut in_lens.lens_x, lens, 0.0);
-        padded(&mut in_lens.lens_y, lens, 0.0);
-        in_lens.t.clear();
+        self.lens_slot.clear();
         self.by_lens.clear();
         self.lens_stratum_of.clear();
-        self.lens_bounds.clear();
         if lens {
-            self.by_lens.resize(n, 0);
-            self.lens_stratum_of.resize(n, 0);
-            self.lens_bounds
-                .resize(count, [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY]);
+            self.lens_slot.resize(n, 0);
         }
         let pixels = (self.gw / xs * (self.gh / ys)) as usize;
         let mut perm = vec![0u32; count];
@@ -280,14 +276,7 @@ impl SampleRegion {
                         let [lx, ly] = concentric_disc((a + jx) / xs as f32, (b + jy) / ys as f32);
                         cells.lens_x[i] = lx;
                         cells.lens_y[i] = ly;
-                        let at = stratum as usize * pixels + pixel;
-                        self.by_lens[at] = i as u32;
-                        self.lens_stratum_of[i] = at as u32;
-                        let in_lens = &mut self.in_lens;
-                        (in_lens.x[at], in_lens.y[at]) = (cells.x[i], cells.y[i]);
-                        (in_lens.lens_x[at], in_lens.lens_y[at]) = (lx, ly);
-                        let b = &mut self.lens_bounds[stratum as usize];
-                        *b = [b[0].min(lx), b[1].min(ly), b[2].max(lx), b[3].max(ly)];
+                        self.lens_slot[i] = (stratum as usize * pixels + pixel) as u32;
                         if time {
                             let offset = self.stratum_of[i] as usize;
                             strata.lens_x[offset] = lx;
@@ -316,11 +305,48 @@ impl SampleRegion {
         self.shutter.filter(|_| !self.by_time.is_empty())
     }
 
-    /// Whether the samples are also laid out lens stratum by lens stratum
-    /// (under depth of field, once the bucket's lens points are set).
+    /// Whether the samples have lens points (and so can be laid out lens
+    /// stratum by lens stratum).
     #[inline]
-    pub(super) fn lens_order(&self) -> bool {
-        !self.by_lens.is_empty()
+    pub(super) fn has_lens_strata(&self) -> bool {
+        !self.lens_slot.is_empty() || !self.by_lens.is_empty()
+    }
+
+    /// Lays the samples out lens stratum by lens stratum (`by_lens`,
+    /// `in_lens`, `lens_bounds`, `lens_stratum_of`) from the places
+    /// [`SampleRegion::set_times_and_lens`] gave them; true when it was
+    /// done now (false when it had been, or there are no lens points).
+    pub(super) fn build_lens_order(&mut self) -> bool {
+        if self.lens_slot.is_empty() {
+            return false;
+        }
+        let (n, count) = (self.len(), self.strata());
+        let pixels = (self.gw / self.xs * (self.gh / self.ys)) as usize;
+        let pad = |v: &mut Vec<f32>, value: f32| {
+            v.clear();
+            v.resize(n + SAMPLE_PAD, value);
+        };
+        let (cells, lanes) = (&self.in_cells, &mut self.in_lens);
+        pad(&mut lanes.x, f32::NAN);
+        pad(&mut lanes.y, f32::NAN);
+        pad(&mut lanes.lens_x, 0.0);
+        pad(&mut lanes.lens_y, 0.0);
+        lanes.t.clear();
+        self.by_lens.clear();
+        self.by_lens.resize(n, 0);
+        self.lens_bounds.clear();
+        let empty = [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
+        self.lens_bounds.resize(count, empty);
+        for (i, &at) in self.lens_slot.iter().enumerate() {
+            let at = at as usize;
+            self.by_lens[at] = i as u32;
+            let (lx, ly) = (cells.lens_x[i], cells.lens_y[i]);
+            (lanes.x[at], lanes.y[at], lanes.lens_x[at], lanes.lens_y[at]) = (cells.x[i], cells.y[i], lx, ly);
+            let b = &mut self.lens_bounds[at / pixels];
+            *b = [b[0].min(lx), b[1].min(ly), b[2].max(lx), b[3].max(ly)];
+        }
+        self.lens_stratum_of = std::mem::take(&mut self.lens_slot);
+        true
     }
 
     /// The sample at `offset` in the lens-stratum order.
