@@ -341,6 +341,16 @@ impl<'a> Lower<'a> {
             None
         };
         let float = Ty::FLOAT;
+        // Two triples compare (to a float) unless a colour meets a point.
+        let compared_triples = |me: &mut Self, x: Ty, y: Ty| {
+            let colour = |t: Ty| t == Ty::Val(V::Color);
+            let spatial = |t: Ty| matches!(t, Ty::Val(v) if v.is_spatial());
+            if (colour(x) && spatial(y)) || (spatial(x) && colour(y)) {
+                bad(me, " (colors and points do not mix)")
+            } else {
+                Some(float)
+            }
+        };
         match op {
             BinaryOp::Add | BinaryOp::Sub | BinaryOp::Mul | BinaryOp::Div => match (a, b) {
                 (Ty::Val(V::Float), Ty::Val(V::Float)) => Some(float),
@@ -388,30 +398,14 @@ impl<'a> Lower<'a> {
             BinaryOp::Lt | BinaryOp::Le | BinaryOp::Gt | BinaryOp::Ge => match (a, b) {
                 (Ty::Val(V::Float), Ty::Val(V::Float)) => Some(float),
                 // Aqsis's extension: true when every component is so ordered.
-                (x, y) if x.is_triple() && y.is_triple() => {
-                    let colour = |t: Ty| t == Ty::Val(V::Color);
-                    let spatial = |t: Ty| matches!(t, Ty::Val(v) if v.is_spatial());
-                    if (colour(x) && spatial(y)) || (spatial(x) && colour(y)) {
-                        bad(self, " (colors and points do not mix)")
-                    } else {
-                        Some(float)
-                    }
-                }
+                (x, y) if x.is_triple() && y.is_triple() => compared_triples(self, x, y),
                 _ => bad(self, " (only numbers, colors and points can be ordered)"),
             },
             BinaryOp::Eq | BinaryOp::Ne => match (a, b) {
                 (Ty::Val(V::Float), Ty::Val(V::Float))
                 | (Ty::Val(V::String), Ty::Val(V::String))
                 | (Ty::Val(V::Matrix), Ty::Val(V::Matrix)) => Some(float),
-                (x, y) if x.is_triple() && y.is_triple() => {
-                    let colour = |t: Ty| t == Ty::Val(V::Color);
-                    let spatial = |t: Ty| matches!(t, Ty::Val(v) if v.is_spatial());
-                    if (colour(x) && spatial(y)) || (spatial(x) && colour(y)) {
-                        bad(self, " (colors and points do not mix)")
-                    } else {
-                        Some(float)
-                    }
-                }
+                (x, y) if x.is_triple() && y.is_triple() => compared_triples(self, x, y),
                 _ => bad(self, ""),
             },
             BinaryOp::And | BinaryOp::Or => Some(float),
