@@ -1819,16 +1819,30 @@ mod tests {
         };
         sampler.begin(PixelRect { x0: 0, y0: 0, x1: 12, y1: 12 }, &settings, &SampleOutputs::default());
         sampler.add_grid(g);
-        (0..sampler.region.len())
-            .map(|i| {
-                let (mut n, mut h) = (0, sampler.head[i]);
-                while h != NONE {
-                    n += 1;
-                    h = sampler.pool[h as usize].next;
-                }
-                n
-            })
-            .collect()
+        (0..sampler.region.len()).map(|i| hit_count(&sampler, i)).collect()
+    }
+
+    /// The transparent hits recorded at sample `i`.
+    fn hit_count(sampler: &BucketSampler, i: usize) -> usize {
+        let (mut n, mut h) = (0, sampler.head[i]);
+        while h != NONE {
+            n += 1;
+            h = sampler.pool[h as usize].next;
+        }
+        n
+    }
+
+    /// Whether (x, y) is inside the quad outline `c` (of a grid), or `None`
+    /// within 0.01 of it, where the edges of inner micropolygons matter.
+    fn inside_outline(c: [[f32; 3]; 4], x: f32, y: f32) -> Option<bool> {
+        let (a, b) = Triangle::new(c[0], c[1], c[2]).zip(Triangle::new(c[0], c[2], c[3])).unwrap();
+        let margin = |t: &Triangle| {
+            t.edges
+                .iter()
+                .map(|e| (e.dx * (y - e.sy) - e.dy * (x - e.sx)).abs() / e.dx.hypot(e.dy))
+                .fold(f32::MAX, f32::min)
+        };
+        (margin(&a).min(margin(&b)) > 0.01).then(|| a.inside(x, y) || b.inside(x, y))
     }
 
     /// A grid moving far across the shutter, sampled stratum by stratum of
@@ -1859,11 +1873,7 @@ mod tests {
             sampler.add_grid(&g);
             let mut hit = 0;
             for i in 0..sampler.region.len() {
-                let (mut n, mut h) = (0, sampler.head[i]);
-                while h != NONE {
-                    n += 1;
-                    h = sampler.pool[h as usize].next;
-                }
+                let n = hit_count(&sampler, i);
                 // Where the grid's outline is at this sample's time (and
                 // through its lens point).
                 let t = sampler.region.time(i);
@@ -1876,18 +1886,7 @@ mod tests {
                 };
                 let c = [0, 4, 24, 20].map(|k| place(g.pos[k], moved[k]));
                 let [x, y] = sampler.region.position(i);
-                let quad = Triangle::new(c[0], c[1], c[2]).zip(Triangle::new(c[0], c[2], c[3]));
-                let (a, b) = quad.unwrap();
-                // Away from the outline, where edges of inner
-                // micropolygons do not matter.
-                let inside = a.inside(x, y) || b.inside(x, y);
-                let margin = |t: &Triangle| {
-                    t.edges
-                        .iter()
-                        .map(|e| (e.dx * (y - e.sy) - e.dy * (x - e.sx)).abs() / e.dx.hypot(e.dy))
-                        .fold(f32::MAX, f32::min)
-                };
-                if margin(&a).min(margin(&b)) > 0.01 {
+                if let Some(inside) = inside_outline(c, x, y) {
                     assert_eq!(n, inside as usize, "sample {i} at ({x}, {y}), time {t}");
                 }
                 hit += n;
@@ -1921,22 +1920,11 @@ mod tests {
         assert_eq!(sampler.by_lens_count, 16, "every micropolygon goes lens stratum by lens stratum");
         let mut hit = 0;
         for i in 0..sampler.region.len() {
-            let (mut n, mut h) = (0, sampler.head[i]);
-            while h != NONE {
-                n += 1;
-                h = sampler.pool[h as usize].next;
-            }
+            let n = hit_count(&sampler, i);
             let c = [0, 4, 24, 20].map(|k| lens.shift(g.pos[k], sampler.region.lens_point(i)));
             let [x, y] = sampler.region.position(i);
-            let (a, b) = Triangle::new(c[0], c[1], c[2]).zip(Triangle::new(c[0], c[2], c[3])).unwrap();
-            let margin = |t: &Triangle| {
-                t.edges
-                    .iter()
-                    .map(|e| (e.dx * (y - e.sy) - e.dy * (x - e.sx)).abs() / e.dx.hypot(e.dy))
-                    .fold(f32::MAX, f32::min)
-            };
-            if margin(&a).min(margin(&b)) > 0.01 {
-                assert_eq!(n, (a.inside(x, y) || b.inside(x, y)) as usize, "sample {i} at ({x}, {y})");
+            if let Some(inside) = inside_outline(c, x, y) {
+                assert_eq!(n, inside as usize, "sample {i} at ({x}, {y})");
             }
             hit += n;
         }
