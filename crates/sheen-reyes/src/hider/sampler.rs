@@ -614,7 +614,7 @@ impl BucketSampler {
                             Some(sweep) => sweep.may_cover(samples, start, live),
                             None => motion.covering(samples, start, live),
                         };
-                        self.sample_covered(covered, start, |_, k| k, &motion, corners, key, grid);
+                        self.sample_covered(covered, start, Order::Cells, &motion, corners, key, grid);
                     }
                 }
             }
@@ -624,15 +624,17 @@ impl BucketSampler {
     }
 
     /// Tests exactly, one by one, the samples `start + k` (k the bits of
-    /// `covered`, `index` mapping them to sample indices) against the
-    /// micropolygon where it is for each, and records the hits.
+    /// `covered`) of the sample order `order` against the micropolygon
+    /// where it is for each, and records the hits. Each sample's position,
+    /// time and lens point are read from that order's lanes, beside the
+    /// ones just tested.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn sample_covered(
         &mut self,
         mut covered: u32,
         start: usize,
-        index: impl Fn(&SampleRegion, usize) -> usize,
+        order: Order,
         motion: &Motion,
         corners: [usize; 4],
         key: u64,
@@ -641,17 +643,23 @@ impl BucketSampler {
         while covered != 0 {
             let k = covered.trailing_zeros() as usize;
             covered &= covered - 1;
-            let idx = index(&self.region, start + k);
-            let at = self.region.position(idx);
+            let offset = start + k;
+            let region = &self.region;
+            let (idx, lanes) = match order {
+                Order::Cells => (offset, &region.in_cells),
+                Order::Time => (region.sample_at_offset(offset), &region.in_stratum),
+                Order::Lens => (region.lens_sample_at(offset), &region.in_lens),
+            };
+            let at = [lanes.x[offset], lanes.y[offset]];
             let mut p = match motion.times.len() {
                 0 => motion.corners[0],
                 _ => {
-                    let (a, b, f) = bracket(motion.times, self.region.time(idx));
+                    let (a, b, f) = bracket(motion.times, lanes.t[offset]);
                     std::array::from_fn(|c| lerp3(motion.corners[a][c], motion.corners[b][c], f))
                 }
             };
             if let Some(lens) = &motion.lens {
-                let l = self.region.lens_point(idx);
+                let l = [lanes.lens_x[offset], lanes.lens_y[offset]];
                 p = p.map(|q| lens.shift(q, l));
             }
             self.sample_moved(idx, at, &p, corners, key, grid);
@@ -668,6 +676,11 @@ impl BucketSampler {
     #[inline(always)]
     fn sample_by_time(&mut self, motion: &Motion, corners: [usize; 4], key: u64, grid: &ShadedGrid) {
         let Some((open, close)) = self.region.shutter() else { return };
+        if let &[k0, k1] = motion.times {
+            if k1 > k0 {
+                return self.sample_by_time_linear(motion, [k0, k1], [open, close], corners, key, grid);
+            }
+        }
         let (times, lens) = (motion.times, motion.lens);
         let count = self.region.strata();
         // The corners at the strata's ends, each end shared by two strata,
@@ -748,12 +761,87 @@ impl BucketSampler {
                             motion.covering(samples, start, live & in_box(samples, start, end, [blo, bhi]))
                         }
                     };
-                    let index = |region: &SampleRegion, offset| region.sample_at_offset(offset);
-                    self.sample_covered(covered, start, index, motion, corners, key, grid);
+                    self.sample_covered(covered, start, Order::Time, motion, corners, key, grid);
                 }
             }
         }
         self.stratum_ends = ends;
+    }
+
+    /// [`BucketSampler::sample_by_time`] for a micropolygon moving linearly
+    /// between two keys (at times `keys`, the common case). Each corner's
+    /// coordinate at fraction u of the way is the same blend of its two
+    /// keys', so the blend of the keys' boxes (and nearest depths) bounds
+    /// the micropolygon at u, and the bounds at a stratum's two ends bound
+    /// it throughout the stratum; one stand-in over the keys serves every
+    /// stratum. Both only grow what the corners at the strata's ends would
+    /// give, so the exact test meets every sample it met before and the
+    /// picture is the same, with far less set-up per stratum.
+    #[inline(always)]
+    fn sample_by_time_linear(
+        &mut self,
+        motion: &Motion,
+        keys: [f32; 2],
+        [open, close]: [f32; 2],
+        corners: [usize; 4],
+        key: u64,
+        grid: &ShadedGrid,
+    ) {
+        let near = self.near;
+        let [rx, ry] = motion.lens.map_or([0.0; 2], |l| l.coc_of(motion.lens_factors));
+        let Some((first, last)) = self.strata_reaching(motion, keys, [rx, ry], open, close) else { return };
+        // Each key's box and nearest depth (x0, y0, x1, y1, z), and the
+        // blend of the two at each stratum end (the fraction `bracket`
+        // found: 0 before the first key, 1 after the second).
+        let ends = [StratumEnd::new(motion.corners[0]), StratumEnd::new(motion.corners[1])];
+        let boxes = ends.each_ref().map(|e| [e.lo[0], e.lo[1], e.hi[0], e.hi[1], e.z_near]);
+        let at = |s: usize| -> [f32; 5] {
+            let u = match motion.end_keys[s] {
+                (0, 0, _) => 0.0,
+                (1, 1, _) => 1.0,
+                (_, _, f) => f,
+            };
+            std::array::from_fn(|c| boxes[0][c] + (boxes[1][c] - boxes[0][c]) * u)
+        };
+        let sweep = Sweep::between(&ends[0], &ends[1], keys, motion, near);
+        let stride = self.region.pixels().width() as usize;
+        let mut end_box = at(first);
+        for s in first..=last {
+            let (b0, b1) = (end_box, at(s + 1));
+            end_box = b1;
+            let (blo, bhi) = (
+                [b0[0].min(b1[0]) - rx, b0[1].min(b1[1]) - ry],
+                [b0[2].max(b1[2]) + rx, b0[3].max(b1[3]) + ry],
+            );
+            let Some((px0, py0, px1, py1)) = self.region.pixels_under(blo, bhi) else { continue };
+            // Nothing of the micropolygon in this stratum is nearer than
+            // this (less the rounding of the exact test's interpolation).
+            let z_near = b0[4].min(b1[4]);
+            let z_near = z_near - (1e-5 * z_near.abs() + 1e-30);
+            let width = (px1 - px0) as usize + 1;
+            let mut row = self.region.stratum_offset(s, px0, py0);
+            for _ in py0..=py1 {
+                let (first, end) = (row, row + width);
+                row += stride;
+                for start in (first..end).step_by(LANES) {
+                    let mut live = lanes_before(start, end);
+                    if !self.all_depths {
+                        live &= not_nearer(&self.opaque_z_by_time, start, z_near);
+                    }
+                    if live == 0 {
+                        continue;
+                    }
+                    let samples = &self.region.in_stratum;
+                    let covered = match &sweep {
+                        Some(sweep) => sweep.may_cover(samples, start, live),
+                        None => {
+                            motion.covering(samples, start, live & in_box(samples, start, end, [blo, bhi]))
+                        }
+                    };
+                    self.sample_covered(covered, start, Order::Time, motion, corners, key, grid);
+                }
+            }
+        }
     }
 
     /// Samples a still micropolygon under depth of field lens stratum by
@@ -821,8 +909,7 @@ impl BucketSampler {
                         live &= not_nearer(&self.opaque_z_by_lens, start, z_near);
                     }
                     let covered = motion.covering(samples, start, live);
-                    let index = |region: &SampleRegion, offset| region.lens_sample_at(offset);
-                    self.sample_covered(covered, start, index, motion, corners, key, grid);
+                    self.sample_covered(covered, start, Order::Lens, motion, corners, key, grid);
                 }
             }
         }
@@ -904,14 +991,17 @@ impl BucketSampler {
         grid: &ShadedGrid,
     ) {
         for (tri, key) in [([0, 1, 2], key), ([0, 2, 3], key | 1)] {
-            let Some(t) = Triangle::new(p[tri[0]], p[tri[1]], p[tri[2]]) else { continue };
-            if !t.inside(at[0], at[1]) {
+            let [a, b, c] = tri.map(|k| [p[k][0], p[k][1]]);
+            if !triangle_covers(a, b, c, at[0], at[1]) {
                 continue;
             }
-            // Barycentric weights of the triangle's vertices at the sample.
-            let at_plane = |g: [f32; 2]| (at[0] - t.origin[0]) * g[0] + (at[1] - t.origin[1]) * g[1];
-            let wb = at_plane(t.plane(0.0, 1.0, 0.0));
-            let wc = at_plane(t.plane(0.0, 0.0, 1.0));
+            // Barycentric weights of the triangle's vertices at the sample
+            // (`Triangle::plane` of (0, 1, 0) and (0, 0, 1), term for term).
+            let (b2, c2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+            let inv_area2 = 1.0 / (b2[0] * c2[1] - b2[1] * c2[0]);
+            let (ax, ay) = (at[0] - a[0], at[1] - a[1]);
+            let wb = ax * ((c2[1] - 0.0 * b2[1]) * inv_area2) + ay * ((0.0 * b2[0] - c2[0]) * inv_area2);
+            let wc = ax * ((0.0 * c2[1] - b2[1]) * inv_area2) + ay * ((b2[0] - 0.0 * c2[0]) * inv_area2);
             let w = [1.0 - wb - wc, wb, wc];
             let v = tri.map(|k| verts[k]);
             let z = w[0] * p[tri[0]][2] + w[1] * p[tri[1]][2] + w[2] * p[tri[2]][2];
@@ -1340,6 +1430,17 @@ impl BucketSampler {
     }
 }
 
+/// Which of the region's sample orders (and lanes) an offset is in.
+#[derive(Clone, Copy)]
+enum Order {
+    /// `in_cells`: the offset is the sample index.
+    Cells,
+    /// `in_stratum`, time stratum by time stratum.
+    Time,
+    /// `in_lens`, lens stratum by lens stratum.
+    Lens,
+}
+
 /// A moving or defocused micropolygon: its corners at each motion key
 /// (one set, with no `times`, when it does not move) and the lens.
 struct Motion<'a> {
@@ -1606,7 +1707,17 @@ fn convex_edges(quad: &[[f32; 3]; 4]) -> Option<[[f32; 4]; 4]> {
 /// than `z` (what is at z or beyond may still show there).
 #[inline(always)]
 fn not_nearer(opaque_z: &[f32], start: usize, z: f32) -> u32 {
-    let oz = &opaque_z[start..start + LANES];
+    let oz: &[f32; LANES] = opaque_z[start..start + LANES].try_into().unwrap();
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of x86_64, and `oz` holds the eight values read.
+    unsafe {
+        use std::arch::x86_64::*;
+        let z = _mm_set1_ps(z);
+        let lo = _mm_cmpge_ps(_mm_loadu_ps(oz.as_ptr()), z);
+        let hi = _mm_cmpge_ps(_mm_loadu_ps(oz.as_ptr().add(4)), z);
+        (_mm_movemask_ps(lo) | _mm_movemask_ps(hi) << 4) as u32
+    }
+    #[cfg(not(target_arch = "x86_64"))]
     (0..LANES).fold(0, |bits, k| bits | ((oz[k] >= z) as u32) << k)
 }
 
@@ -1852,10 +1963,13 @@ mod tests {
     #[test]
     fn moving_grids_hit_the_samples_under_them_at_their_times() {
         use crate::hider::grid::Motion;
-        for lens in [None, Some(Lens { radius: 0.3, focal_distance: 1.5, scale: [10.0, 10.0] })] {
+        let lenses = [None, Some(Lens { radius: 0.3, focal_distance: 1.5, scale: [10.0, 10.0] })];
+        // Keys at the shutter's ends, and keys within it (held before the
+        // first and after the last).
+        for (lens, keys) in lenses.into_iter().flat_map(|l| [(l, [0.0, 1.0]), (l, [0.3, 0.7])]) {
             let mut g = grid(4, |i, j| [1.1 + 0.8 * i as f32, 2.3 + 0.7 * j as f32]);
             let moved: Vec<[f32; 3]> = g.pos.iter().map(|p| [p[0] + 6.3, p[1] + 2.9, p[2] + 0.5]).collect();
-            g.motion = Some(Motion { times: vec![0.0, 1.0], pos: vec![g.pos.clone(), moved.clone()] });
+            g.motion = Some(Motion { times: keys.to_vec(), pos: vec![g.pos.clone(), moved.clone()] });
             let mut sampler = BucketSampler::default();
             let settings = SampleSettings {
                 xs: 3,
@@ -1877,8 +1991,9 @@ mod tests {
                 // Where the grid's outline is at this sample's time (and
                 // through its lens point).
                 let t = sampler.region.time(i);
+                let f = ((t - keys[0]) / (keys[1] - keys[0])).clamp(0.0, 1.0);
                 let place = |p: [f32; 3], q: [f32; 3]| {
-                    let v = lerp3(p, q, t);
+                    let v = lerp3(p, q, f);
                     match &lens {
                         Some(l) => l.shift(v, sampler.region.lens_point(i)),
                         None => v,

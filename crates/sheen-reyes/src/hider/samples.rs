@@ -438,13 +438,13 @@ impl SampleRegion {
     }
 
     /// Sample `i`'s time (which it has when the frame has motion blur).
-    #[inline]
+    #[cfg(test)]
     pub(super) fn time(&self, i: usize) -> f32 {
         self.in_cells.t[i]
     }
 
     /// Sample `i`'s point on the unit lens disc (under depth of field).
-    #[inline]
+    #[cfg(test)]
     pub(super) fn lens_point(&self, i: usize) -> [f32; 2] {
         [self.in_cells.lens_x[i], self.in_cells.lens_y[i]]
     }
