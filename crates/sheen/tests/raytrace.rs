@@ -912,7 +912,17 @@ fn semi_transparent_surfaces_let_part_of_the_light_through() {
         let (pixels, stderr) =
             frame.render(&dir, &[("talong", ALONG_VIEW), ("tlit", LIT), ("toi", oi)], &world);
         assert!(stderr.is_empty(), "{stderr}");
-        pixels[16 * 32 + 16][0]
+        // Under the middle of the discs the light is dimmed alike, also
+        // along the rays through the discs' centre and the edges their
+        // quads share there (each crossing counted once).
+        let centre = pixels[16 * 32 + 16][0];
+        for y in 10..22 {
+            for x in 10..22 {
+                let v = pixels[y * 32 + x][0];
+                assert!((v - centre).abs() < 1e-4, "{name}: pixel ({x}, {y}) has {v}, the centre {centre}");
+            }
+        }
+        centre
     };
     let half = "AttributeBegin\nAttribute \"visibility\" \"transmission\" \"Os\"\nOpacity [0.5 0.5 0.5]\n\
                 Translate 0 0 8\nDisk 0 1.5 360\nAttributeEnd\n";

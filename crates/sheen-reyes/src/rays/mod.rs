@@ -117,14 +117,41 @@ struct Placing {
     objects: Vec<u32>,
 }
 
+/// Where a ray crossed a surface: a ray through an edge or vertex that
+/// quads of a grid share meets each of them there, but crosses the surface
+/// once, and must be shaded or dimmed once.
+#[derive(Clone, Copy)]
+struct Crossing {
+    instance: u32,
+    grid: u32,
+    quad: u32,
+    t: f32,
+}
+
+impl Crossing {
+    fn of(hit: &sheen_trace::Hit) -> Crossing {
+        Crossing { instance: hit.instance, grid: hit.grid, quad: hit.quad, t: hit.t }
+    }
+
+    /// Whether `hit` is this crossing again: the same quad, or another
+    /// quad of the same grid at the same distance (to well beyond the
+    /// rounding of the two intersections).
+    fn is(&self, hit: &sheen_trace::Hit) -> bool {
+        const SAME: f32 = 1e-4;
+        self.instance == hit.instance
+            && self.grid == hit.grid
+            && (self.quad == hit.quad || (hit.t - self.t).abs() <= SAME * self.t.abs().max(hit.t.abs()))
+    }
+}
+
 /// Per-thread memory of the tracer, kept in the nested shading of each
 /// ray level.
 #[derive(Default)]
 struct Scratch {
     rays: Vec<sheen_trace::Ray>,
-    /// Per ray: still going, where to start next, the quad just left.
+    /// Per ray: still going, where to start next, the crossing just left.
     active: Vec<bool>,
-    last: Vec<Option<(u32, u32)>>,
+    last: Vec<Option<Crossing>>,
     /// This layer's hits needing colour: (ray, hit).
     pending: Vec<(u32, sheen_trace::Hit)>,
     /// Their values.
@@ -314,6 +341,9 @@ impl<'f> SceneTracer<'f> {
                 continue;
             }
             let mut through = Vec3::splat(1.0);
+            // The crossings multiplied in so far (hits come in no order).
+            let mut counted = [None::<Crossing>; 8];
+            let mut n_counted = 0;
             let blocked = scene.occluded_filtered(ray, |h| {
                 if !self.accepts(q, ray, h) {
                     return false;
@@ -321,6 +351,13 @@ impl<'f> SceneTracer<'f> {
                 match self.stops[self.object_of(h)][k] {
                     Stop::Opaque | Stop::Shaded => true,
                     Stop::Partly(os) => {
+                        if counted[..n_counted].iter().flatten().any(|c| c.is(h)) {
+                            return false;
+                        }
+                        if n_counted < counted.len() {
+                            counted[n_counted] = Some(Crossing::of(h));
+                            n_counted += 1;
+                        }
                         through = mul(through, Vec3::splat(1.0) - os);
                         through.x <= 0.0 && through.y <= 0.0 && through.z <= 0.0
                     }
@@ -364,7 +401,7 @@ impl<'f> SceneTracer<'f> {
                 let ray = s.rays[j];
                 let last = s.last[j];
                 let hit = scene
-                    .intersect_filtered(&ray, |h| last != Some((h.grid, h.quad)) && self.accepts(q, &ray, h));
+                    .intersect_filtered(&ray, |h| !last.is_some_and(|c| c.is(h)) && self.accepts(q, &ray, h));
                 let Some(hit) = hit else {
                     s.active[j] = false;
                     continue;
@@ -446,7 +483,7 @@ impl<'f> SceneTracer<'f> {
             s.active[j] = false;
         } else {
             s.rays[j].tmin = hit.t;
-            s.last[j] = Some((hit.grid, hit.quad));
+            s.last[j] = Some(Crossing::of(hit));
         }
     }
 
