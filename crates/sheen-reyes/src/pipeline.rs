@@ -39,7 +39,7 @@ use crate::{PixelData, RenderSettings, RenderStats};
 use rayon::prelude::*;
 use sheen_diag::{Diagnostic, Reporter};
 use sheen_math::{Matrix, Vec3};
-use sheen_scene::{matrix_at_time, Frame, Primitive};
+use sheen_scene::{matrix_at_time, Frame, Primitive, ShadingInterpolation};
 use sheen_shade::{
     Global, Grid, NonFiniteTally, RayContext, RayDepth, ShaderBinding, ShadingContext, ShadingEnv,
 };
@@ -890,6 +890,9 @@ struct Shader<'a> {
 struct ShadingWork {
     context: ShadingContext,
     grid: Grid,
+    /// P, u and v at the grid's points while it is shaded at its
+    /// micropolygons' centres.
+    corners: Vec<f32>,
     nanos: u64,
 }
 
@@ -897,7 +900,7 @@ impl ShadingWork {
     fn new(outputs: &Outputs) -> ShadingWork {
         let mut context = ShadingContext::new();
         context.keep_outputs(&outputs.kept);
-        ShadingWork { context, grid: Grid::default(), nanos: 0 }
+        ShadingWork { context, grid: Grid::default(), corners: vec![], nanos: 0 }
     }
 }
 
@@ -937,7 +940,28 @@ impl Shader<'_> {
         } else {
             None
         };
+        // Under constant shading a micropolygon shows the value at its
+        // centre, so that is where it is shaded; where it is drawn (and
+        // trimmed) stays at its corners.
+        let centred =
+            a.shading_interpolation == ShadingInterpolation::Constant && job.surface.shades_at_centres();
+        if centred {
+            let corners = &mut work.corners;
+            corners.clear();
+            for g in [Global::P, Global::u, Global::v] {
+                corners.extend_from_slice(grid.plane(g));
+            }
+            grid.move_to_centres();
+        }
         context.shade_surface(self.env, &object.info, grid, &shaders);
+        if centred {
+            let mut at = 0;
+            for g in [Global::P, Global::u, Global::v] {
+                let plane = grid.plane_mut(g);
+                plane.copy_from_slice(&work.corners[at..at + plane.len()]);
+                at += plane.len();
+            }
+        }
         job.surface.finish(grid);
         let motion = motion_keys(movement, grid, &deformed, &undisplaced);
         let bust = Bust {

@@ -151,6 +151,52 @@ impl Grid {
         self.len() == 0
     }
 
+    /// Moves every point's values to the centre of the micropolygon it
+    /// starts (the one with it as corner (i, j)): each global and varying
+    /// primitive variable becomes the mean of that micropolygon's four
+    /// corners, the bilinear value at its centre. Points of the last row
+    /// and column, which start none, move to the centres of the
+    /// micropolygons one step beyond the grid (the edge's midpoint
+    /// reflected through the centre beside it), so that steps between
+    /// neighbours, and so derivatives and texture footprints, stay whole
+    /// at the edge. Done in place, row by row: a point is overwritten only
+    /// after every value read from it. For a diced grid (one block).
+    pub fn move_to_centres(&mut self) {
+        let (nu, nv) = (self.nu, self.nv);
+        if self.blocks != 1 || nu < 2 || nv < 2 {
+            return;
+        }
+        let n = nu * nv;
+        let centre = |plane: &mut [f32], components: usize| {
+            for c in 0..components {
+                let plane = &mut plane[c * n..(c + 1) * n];
+                for j in 0..nv - 1 {
+                    for i in 0..nu - 1 {
+                        let k = j * nu + i;
+                        plane[k] = 0.25 * (plane[k] + plane[k + 1] + plane[k + nu] + plane[k + nu + 1]);
+                    }
+                    // The last column: its edge's midpoint, reflected.
+                    let k = j * nu + nu - 1;
+                    plane[k] = (plane[k] + plane[k + nu]) - plane[k - 1];
+                }
+                let last = (nv - 1) * nu;
+                for i in 0..nu - 1 {
+                    let k = last + i;
+                    plane[k] = (plane[k] + plane[k + 1]) - plane[k - nu];
+                }
+                // The last corner: the parallelogram of its three neighbours.
+                let k = last + nu - 1;
+                plane[k] = plane[k - 1] + plane[k - nu] - plane[k - nu - 1];
+            }
+        };
+        for g in Global::ALL {
+            centre(&mut self.globals[g as usize], g.components());
+        }
+        for pv in self.primvars.iter_mut().filter(|pv| pv.varying && pv.data.len() == pv.components * n) {
+            centre(&mut pv.data, pv.components);
+        }
+    }
+
     /// All floats of one global, planar.
     #[inline]
     pub fn plane(&self, g: Global) -> &[f32] {
@@ -220,5 +266,41 @@ impl Grid {
 
     pub(crate) fn put_plane(&mut self, g: Global, v: Vec<f32>) {
         self.globals[g as usize] = v;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// On an affine grid every point moves half a step along u and v: the
+    /// centres of the micropolygons it starts, those of the last row and
+    /// column one step beyond, and a varying primitive variable with them.
+    #[test]
+    fn points_move_to_the_centres_of_the_micropolygons_they_start() {
+        let (nu, nv) = (4, 3);
+        let mut g = Grid::new(nu, nv);
+        let value = |i: f32, j: f32| Vec3::new(2.0 * i + 0.5 * j, 3.0 * j - i, 1.0);
+        for j in 0..nv {
+            for i in 0..nu {
+                g.set3(Global::P, j * nu + i, value(i as f32, j as f32));
+            }
+        }
+        let n = nu * nv;
+        g.primvars.push(PrimVarPlane {
+            name: "w".into(),
+            components: 1,
+            varying: true,
+            data: (0..n).map(|k| (k % nu) as f32 * 4.0 + (k / nu) as f32).collect(),
+        });
+        g.move_to_centres();
+        for j in 0..nv {
+            for i in 0..nu {
+                let k = j * nu + i;
+                let (ci, cj) = (i as f32 + 0.5, j as f32 + 0.5);
+                assert_eq!(g.get3(Global::P, k), value(ci, cj), "P at ({i}, {j})");
+                assert_eq!(g.primvars[0].data[k], ci * 4.0 + cj, "w at ({i}, {j})");
+            }
+        }
     }
 }

@@ -35,19 +35,22 @@ fn make_map(path: &Path, kind: TextureKind, w: u32, h: u32, channels: usize) {
     texture_from_image(kind, img, path, &TextureSettings::default()).unwrap();
 }
 
-/// A grid of (n+1)² points with s = i/n, t = j/n (one texel a step on an
-/// n×n map), on the plane z = 5 facing the camera.
+/// A grid of (n+1)² points with s = (i + ½)/n, t = (j + ½)/n (one texel a
+/// step on an n×n map, each point at a texel's centre, as constant shading
+/// puts points at their micropolygons' centres), on the plane z = 5
+/// facing the camera.
 fn st_grid(n: usize) -> Grid {
     let m = n + 1;
     let mut g = Grid::new(m, m);
     for j in 0..m {
         for i in 0..m {
             let k = j * m + i;
-            g.set1(Global::s, k, i as f32 / n as f32);
-            g.set1(Global::t, k, j as f32 / n as f32);
-            g.set1(Global::u, k, i as f32 / n as f32);
-            g.set1(Global::v, k, j as f32 / n as f32);
-            g.set3(Global::P, k, Vec3::new(i as f32 / n as f32 - 0.5, 0.5 - j as f32 / n as f32, 5.0));
+            let (x, y) = ((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+            g.set1(Global::s, k, x);
+            g.set1(Global::t, k, y);
+            g.set1(Global::u, k, x);
+            g.set1(Global::v, k, y);
+            g.set3(Global::P, k, Vec3::new(x - 0.5, 0.5 - y, 5.0));
         }
     }
     g.fill1(Global::du, 1.0 / n as f32);
@@ -108,7 +111,7 @@ fn a_grid_one_texel_a_step_reads_every_texel_exactly() {
         "Ci = color texture(map);",
         "Ci = color texture(map, s, t);",
         // The micropolygon's four corners, in grid order.
-        "float ds = 1/16; Ci = color texture(map, s, t, s + ds, t, s, t + ds, s + ds, t + ds);",
+        "float h = 1/32; Ci = color texture(map, s - h, t - h, s + h, t - h, s - h, t + h, s + h, t + h);",
     ] {
         let mut g = st_grid(16);
         let w = shade(
@@ -267,7 +270,7 @@ fn shadow_gives_the_fraction_hidden_from_the_light() {
     );
     assert!(w.is_empty(), "{w:?}");
     for i in 0..16usize {
-        // Micropolygon i spans x ∈ [i/16 − ½, (i+1)/16 − ½].
+        // Micropolygon i spans x ∈ [i/16 − ½, (i+1)/16 − ½] about point i.
         let v = g.get3(Global::Ci, 17 * 3 + i).x;
         let want = if i < 8 { 1.0 } else { 0.0 };
         assert_eq!(v, want, "point {i}");

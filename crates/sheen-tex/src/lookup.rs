@@ -114,6 +114,19 @@ impl Footprint {
         }
     }
 
+    /// The parallelogram centred on `centre` with edges `a`, `b` (a
+    /// shading point and its steps along u and v: the micropolygon it is
+    /// the centre of).
+    pub fn centred(centre: (f32, f32), a: (f32, f32), b: (f32, f32)) -> Footprint {
+        Footprint {
+            s: centre.0,
+            t: centre.1,
+            ss: (a.0 * a.0 + b.0 * b.0) / 12.0,
+            st: (a.0 * a.1 + b.0 * b.1) / 12.0,
+            tt: (a.1 * a.1 + b.1 * b.1) / 12.0,
+        }
+    }
+
     /// The quadrilateral with these corners (in any order).
     pub fn quad(c: [(f32, f32); 4]) -> Footprint {
         let s = 0.25 * (c[0].0 + c[1].0 + c[2].0 + c[3].0);

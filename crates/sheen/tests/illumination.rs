@@ -93,6 +93,41 @@ Surface "glossy" "Ka" [0] "Kd" [0] "Ks" [1] "roughness" [{r}] "sharpness" [{s}]"
     }
 }
 
+/// The chapter's flat glossy spot stays where its formula puts it with
+/// the default `ShadingInterpolation` ("constant"): each micropolygon is
+/// shaded at its centre, so the spot's edge neither grows nor shifts by
+/// half a micropolygon (pixels compared with the formula averaged over
+/// each pixel, as the box filter averages).
+#[test]
+fn the_glossy_spot_sits_where_its_formula_puts_it_by_default() {
+    let l = normalize([1.0, 0.0, -1.0]);
+    let h = normalize([l[0], l[1], l[2] - 1.0]);
+    for (r, s) in [(0.1, 0.5), (0.2, 0.9), (0.05, 1.0)] {
+        let world = format!(
+            r#"{}
+Surface "glossy" "Ka" [0] "Kd" [0] "Ks" [1] "roughness" [{r}] "sharpness" [{s}]"#,
+            light(l)
+        );
+        let pixels = render(&format!("glossy-spot-{r}-{s}"), &world);
+        let w = 0.18 * (1.0 - s);
+        let errors = pixel_errors(&pixels, 0.95, |n| {
+            let v = if dot(n, l) >= 0.0 {
+                smoothstep(0.72 - w, 0.72 + w, dot(n, h).max(0.0).powf(1.0 / r))
+            } else {
+                0.0
+            };
+            [v; 3]
+        });
+        let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+        let p98 = errors[errors.len() * 98 / 100];
+        eprintln!(
+            "glossy {r} {s}: mean {mean:.4}, 98th percentile {p98:.4}, largest {:.4}",
+            errors[errors.len() - 1]
+        );
+        assert!(mean < 0.01 && p98 < 0.05, "glossy {r} {s}: mean {mean}, 98th percentile {p98}");
+    }
+}
+
 #[test]
 fn schlicks_fresnel_brightens_the_rim() {
     for (eta, b) in [(0.04, 0.5), (0.2, 0.5), (0.04, 0.3)] {

@@ -319,7 +319,7 @@ const LIT: &str = "surface tlit() { color c = 0; illuminance(P) { c += Cl; } Ci 
 /// Which pixels the rendered shadow must match: those with every point
 /// within two pixels lit or every one in shadow (`shadowed` at a point),
 /// compared with 1 or 0; the others lie on the edge, where a flat-shaded
-/// micropolygon (one pixel wide, its colour from one corner) straddles it.
+/// micropolygon (one pixel wide, its colour from its centre) straddles it.
 fn shadow_matches(frame: &Frame, pixels: &[[f64; 3]], shadowed: impl Fn(f64, f64) -> bool) {
     let step = 2.0 * frame.half / frame.size as f64;
     let (mut checked, mut in_shadow, mut wrong) = (0, 0, vec![]);

@@ -98,6 +98,10 @@ impl Surface for Expanded {
         self.inner.finish(grid)
     }
 
+    fn shades_at_centres(&self) -> bool {
+        self.inner.shades_at_centres()
+    }
+
     fn ray_lattice(&self) -> Option<(usize, usize)> {
         self.inner.ray_lattice()
     }
@@ -174,6 +178,10 @@ impl Surface for Deforming {
 
     fn finish(&self, grid: &mut Grid) {
         self.keys[0].finish(grid)
+    }
+
+    fn shades_at_centres(&self) -> bool {
+        self.keys[0].shades_at_centres()
     }
 }
 

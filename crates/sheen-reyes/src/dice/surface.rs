@@ -109,6 +109,13 @@ pub(crate) trait Surface: Send + Sync {
     /// where they are drawn (a point's disc is shaded at its centre).
     fn finish(&self, grid: &mut Grid);
 
+    /// Whether, under constant shading, the piece's grid is shaded at the
+    /// centres of its micropolygons (`Grid::move_to_centres`): true for a
+    /// lattice of micropolygon corners, as diced pieces are.
+    fn shades_at_centres(&self) -> bool {
+        true
+    }
+
     /// For a piece made of whole flat faces (a polygon mesh's lattice):
     /// its faces along u and v. Rays trace such a piece as its faces
     /// themselves, whose corners its neighbours share bit for bit, so no

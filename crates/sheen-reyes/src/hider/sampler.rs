@@ -274,7 +274,8 @@ struct Shading {
 
 impl Shading {
     /// For triangle `t` over grid vertices `v`; under constant shading the
-    /// colour is that of vertex `flat` (the micropolygon's (i, j) corner).
+    /// colour is that of vertex `flat` (the micropolygon's (i, j) corner,
+    /// which holds what was shaded at the micropolygon's centre).
     #[inline]
     fn new<const SMOOTH: bool>(
         t: &Triangle,

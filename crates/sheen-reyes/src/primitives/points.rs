@@ -247,6 +247,11 @@ impl Surface for PointBatch {
     /// centre onto its rings: the point (dx, dy) from the block's centre
     /// lies on ring k = max(|dx|, |dy|), at its place along that square
     /// ring's 8k points turned into an angle (the corner (k, k) at 45°).
+    /// Each disc is shaded at its centre already (see `finish`).
+    fn shades_at_centres(&self) -> bool {
+        false
+    }
+
     fn finish(&self, grid: &mut Grid) {
         let columns = grid.nu;
         let rings = (columns / 2).max(1);

@@ -6,13 +6,16 @@
 //! the coordinates, the optional "name", value pairs, and for `texture` and
 //! `bump` the point's s and t.
 //!
-//! The region a one-point form filters is the micropolygon the point
-//! starts: the point and its steps to the next grid point along u and v
-//! (reyes.md §6), so a grid one texel a step reads each texel exactly. A
-//! step is taken between the point's active neighbours (centred when both
-//! are active, one-sided when one is, none when neither is): values at
-//! points a varying condition skipped are never read. The four-corner forms
-//! give the region themselves.
+//! The region a one-point form filters is centred on the point, one grid
+//! step across along u and along v (reyes.md §6): under constant shading,
+//! where each micropolygon is shaded at its centre, that is the
+//! micropolygon itself, so a grid one texel a step reads each texel
+//! exactly; under smooth shading it is the cell around the vertex, which
+//! interpolation then blends without shifting the picture. A step is taken
+//! between the point's active neighbours (centred when both are active,
+//! one-sided when one is, none when neither is): values at points a
+//! varying condition skipped are never read. The four-corner forms give
+//! the region themselves.
 //!
 //! A map that cannot be opened gives one warning and the "fill" value (0
 //! unless the call passes one), an unshadowed 0, or the normal unchanged.
@@ -151,9 +154,10 @@ pub(super) fn triple_steps(ex: &Exec, rf: &RegFile, r: Reg, i: usize) -> (Vec3, 
     (t.at(i), Vec3::new(x.0, y.0, z.0), Vec3::new(x.1, y.1, z.1))
 }
 
-/// The four corners of the micropolygon a point starts.
+/// The four corners of the micropolygon centred on a point.
 fn corners(p: Vec3, du: Vec3, dv: Vec3) -> [Vec3; 4] {
-    [p, p + du, p + dv, p + du + dv]
+    let (a, b) = (0.5 * du, 0.5 * dv);
+    [p - a - b, p + a - b, p - a + b, p + a + b]
 }
 
 /// Opens the map called `name` and reports, once, what there is to say.
@@ -275,7 +279,7 @@ fn texture(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
                 let (s, t) = (&rf.f[st[0] as usize], &rf.f[st[1] as usize]);
                 let (su, sv) = grid_step(ex, s, i);
                 let (tu, tv) = grid_step(ex, t, i);
-                Footprint::parallelogram((F::new(s).at(i), F::new(t).at(i)), (su, tu), (sv, tv))
+                Footprint::centred((F::new(s).at(i), F::new(t).at(i)), (su, tu), (sv, tv))
             };
             sampler.texture(&fp, &call.params.at(i, f), first_channel(rf, args, i), out);
         });
@@ -410,7 +414,7 @@ fn bump(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
                 let ch = first_channel(rf, args, i);
                 let mut height = |s: f32, t: f32| {
                     let mut v = [0.0f32];
-                    let fp = Footprint::parallelogram((s, t), (su, tu), (sv, tv));
+                    let fp = Footprint::centred((s, t), (su, tu), (sv, tv));
                     sampler.texture(&fp, &o, ch, &mut v);
                     v[0]
                 };

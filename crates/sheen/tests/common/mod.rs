@@ -96,6 +96,44 @@ pub fn mean_error_between(
     sum.map(|s| s / count)
 }
 
+/// Per pixel whose centre lies within `radius` of the sphere's centre, the
+/// largest channel's absolute error against `model` averaged over the
+/// pixel (at 8×8 points of it, those off the sphere counting as black:
+/// what the box filter of the standard layout makes of the model), sorted.
+pub fn pixel_errors(pixels: &[[f64; 3]], radius: f64, model: impl Fn([f64; 3]) -> [f64; 3]) -> Vec<f64> {
+    const SUB: usize = 8;
+    let step = 2.0 * HALF_WIDTH / SIZE as f64;
+    let mut errors = vec![];
+    for py in 0..SIZE {
+        for px in 0..SIZE {
+            let x0 = -HALF_WIDTH + step * px as f64;
+            let y0 = HALF_WIDTH - step * py as f64;
+            let (cx, cy) = (x0 + 0.5 * step, y0 - 0.5 * step);
+            if cx * cx + cy * cy > radius * radius {
+                continue;
+            }
+            let mut want = [0.0; 3];
+            for sy in 0..SUB {
+                for sx in 0..SUB {
+                    let x = x0 + step * (sx as f64 + 0.5) / SUB as f64;
+                    let y = y0 - step * (sy as f64 + 0.5) / SUB as f64;
+                    let r2 = x * x + y * y;
+                    if r2 < 1.0 {
+                        let m = model([x, y, -(1.0 - r2).sqrt()]);
+                        for c in 0..3 {
+                            want[c] += m[c].clamp(0.0, 1.0) / (SUB * SUB) as f64;
+                        }
+                    }
+                }
+            }
+            let got = pixels[(py * SIZE + px) as usize];
+            errors.push((0..3).map(|c| (got[c] - want[c]).abs()).fold(0.0, f64::max));
+        }
+    }
+    errors.sort_by(f64::total_cmp);
+    errors
+}
+
 pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
