@@ -159,37 +159,44 @@ impl Grid {
     /// micropolygons one step beyond the grid (the edge's midpoint
     /// reflected through the centre beside it), so that steps between
     /// neighbours, and so derivatives and texture footprints, stay whole
-    /// at the edge. Done in place, row by row: a point is overwritten only
-    /// after every value read from it. For a diced grid (one block).
+    /// at the edge. Done row by row, each row overwritten once the next
+    /// has been read with it. For a diced grid (one block).
     pub fn move_to_centres(&mut self) {
         let (nu, nv) = (self.nu, self.nv);
         if self.blocks != 1 || nu < 2 || nv < 2 {
             return;
         }
         let n = nu * nv;
-        let centre = |plane: &mut [f32], components: usize| {
+        let mut row = vec![0.0f32; nu];
+        let mut centre = |plane: &mut [f32], components: usize| {
             for c in 0..components {
                 let plane = &mut plane[c * n..(c + 1) * n];
                 for j in 0..nv - 1 {
-                    for i in 0..nu - 1 {
-                        let k = j * nu + i;
-                        plane[k] = 0.25 * (plane[k] + plane[k + 1] + plane[k + nu] + plane[k + nu + 1]);
+                    let (this, next) = plane[j * nu..(j + 2) * nu].split_at_mut(nu);
+                    let m = nu - 1;
+                    let (a, b, c, d) = (&this[..m], &this[1..], &next[..m], &next[1..]);
+                    for (out, ((a, b), (c, d))) in row.iter_mut().zip(a.iter().zip(b).zip(c.iter().zip(d))) {
+                        *out = 0.25 * (a + b + c + d);
                     }
                     // The last column: its edge's midpoint, reflected.
-                    let k = j * nu + nu - 1;
-                    plane[k] = (plane[k] + plane[k + nu]) - plane[k - 1];
+                    row[nu - 1] = (this[nu - 1] + next[nu - 1]) - row[nu - 2];
+                    this.copy_from_slice(&row);
                 }
-                let last = (nv - 1) * nu;
-                for i in 0..nu - 1 {
-                    let k = last + i;
-                    plane[k] = (plane[k] + plane[k + 1]) - plane[k - nu];
+                let (before, last) = plane[(nv - 2) * nu..].split_at_mut(nu);
+                let m = nu - 1;
+                let (a, b, c) = (&last[..m], &last[1..], &before[..m]);
+                for (out, ((a, b), c)) in row.iter_mut().zip(a.iter().zip(b).zip(c)) {
+                    *out = (a + b) - c;
                 }
                 // The last corner: the parallelogram of its three neighbours.
-                let k = last + nu - 1;
-                plane[k] = plane[k - 1] + plane[k - nu] - plane[k - nu - 1];
+                row[nu - 1] = row[nu - 2] + before[nu - 1] - before[nu - 2];
+                last.copy_from_slice(&row);
             }
         };
-        for g in Global::ALL {
+        // Ci and Oi are what shading makes, not what it reads; du and dv
+        // are the steps, the same at the centres.
+        let moved = |g: &Global| !matches!(g, Global::Ci | Global::Oi | Global::du | Global::dv);
+        for g in Global::ALL.into_iter().filter(moved) {
             centre(&mut self.globals[g as usize], g.components());
         }
         for pv in self.primvars.iter_mut().filter(|pv| pv.varying && pv.data.len() == pv.components * n) {
