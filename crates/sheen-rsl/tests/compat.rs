@@ -460,3 +460,25 @@ fn bmrts_visibility_is_built_in() {
         "#,
     );
 }
+
+#[test]
+fn a_float_stands_for_a_point_or_vector_in_lighting_and_gather_constructs() {
+    // PRMan's environment-map form of `gather`, as 3Delight exporters wrote
+    // it: the position is unused, passed as 0.
+    clean(
+        r#"
+        surface envgather(string envmap = "sky.tex"; float samples = 4)
+        {
+            color c = 0, sum = 0;
+            gather(concat("environment:", envmap), 0, normalize(N), PI / 2, samples,
+                   "environment:color", c) {
+                sum += c;
+            }
+            illuminance(0, vector(0, 0, 1), PI) {
+                sum += Cl;
+            }
+            Ci = sum / samples;
+        }
+        "#,
+    );
+}

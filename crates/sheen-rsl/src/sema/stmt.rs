@@ -382,6 +382,11 @@ impl<'a> Lower<'a> {
         if v.ty.is_error() {
             return None;
         }
+        // A float stands for the triple of it, as everywhere in RSL
+        // (PRMan's environment `gather` passes its unused position as 0).
+        if v.ty == Ty::Val(ValueType::Float) && ty.is_triple() {
+            return self.coerce(v, Ty::Val(ty), e.span);
+        }
         let ok = v.ty == Ty::Val(ty)
             || (ty.is_spatial() && v.ty.is_spatial_or_triple())
             || (ty.is_triple() && v.ty == Ty::Triple);
