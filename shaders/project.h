@@ -23,6 +23,9 @@
  *       the texture (its colour channels premultiplied by its 4th, alpha)
  *       composited over the base value; the base itself when texturename
  *       is ""
+ *   array_to_mx(mx)
+ *       the matrix whose elements, row by row, are the 16 floats of mx (a
+ *       projection matrix passed as a float array parameter)
  *
  * Built into Sheen; no include directory is needed.
  */
@@ -31,6 +34,12 @@
 #define PROJECT_H 1
 
 #include "filterwidth.h"
+
+matrix array_to_mx(float mx[16];)
+{
+    return matrix(mx[0], mx[1], mx[2], mx[3], mx[4], mx[5], mx[6], mx[7],
+                  mx[8], mx[9], mx[10], mx[11], mx[12], mx[13], mx[14], mx[15]);
+}
 
 void spherical_projection(point p; output float ss, tt, ds, dt;)
 {

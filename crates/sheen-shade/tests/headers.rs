@@ -378,6 +378,12 @@ surface p(PSHAD_PARAMS(\"current\", 2.5)) {
     float e, f;
     spherical_projection(point(0, 0, 1), e, f, c, d);
     Oi = color(a, b, f);
+    // A matrix from a float array, row by row: row 3 is the translation.
+    float m[16] = {1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  2, 3, 4, 1};
+    point moved = transform(array_to_mx(m), point(1, 1, 1));
+    if (moved != point(3, 4, 5) || comp(array_to_mx(m), 3, 1) != 3) {
+        Oi = 0;
+    }
 }");
     for (s, t, ci, oi) in out {
         near(ci, [0.0; 3], 1e-6, "GET_PSHAD, ProjectTo2D planar", s, t);
