@@ -159,39 +159,58 @@ impl Grid {
     /// micropolygons one step beyond the grid (the edge's midpoint
     /// reflected through the centre beside it), so that steps between
     /// neighbours, and so derivatives and texture footprints, stay whole
-    /// at the edge. Done row by row, each row overwritten once the next
-    /// has been read with it. For a diced grid (one block).
+    /// at the edge. For a diced grid (one block).
     pub fn move_to_centres(&mut self) {
         let (nu, nv) = (self.nu, self.nv);
         if self.blocks != 1 || nu < 2 || nv < 2 {
             return;
         }
         let n = nu * nv;
-        let mut row = vec![0.0f32; nu];
-        let mut centre = |plane: &mut [f32], components: usize| {
+        // Each plane is rewritten into `out`, which then takes its place.
+        let mut out = Vec::new();
+        let mut centre = |plane: &mut Vec<f32>, components: usize| {
+            // A plane the same everywhere (as Cs and Os mostly are) stays.
+            if plane.chunks_exact(n).all(|p| p.iter().all(|&x| x == p[0])) {
+                return;
+            }
+            out.clear();
+            out.resize(plane.len(), 0.0);
             for c in 0..components {
-                let plane = &mut plane[c * n..(c + 1) * n];
-                for j in 0..nv - 1 {
-                    let (this, next) = plane[j * nu..(j + 2) * nu].split_at_mut(nu);
-                    let m = nu - 1;
-                    let (a, b, c, d) = (&this[..m], &this[1..], &next[..m], &next[1..]);
-                    for (out, ((a, b), (c, d))) in row.iter_mut().zip(a.iter().zip(b).zip(c.iter().zip(d))) {
-                        *out = 0.25 * (a + b + c + d);
+                let (src, dst) = (&plane[c * n..(c + 1) * n], &mut out[c * n..(c + 1) * n]);
+                if nu == 2 {
+                    // One micropolygon across (as curves are): both
+                    // columns at once.
+                    let rows = dst.chunks_exact_mut(2).zip(src.chunks_exact(2).zip(src[2..].chunks_exact(2)));
+                    for (out, (this, next)) in rows {
+                        let centre = 0.25 * (this[0] + this[1] + next[0] + next[1]);
+                        out[0] = centre;
+                        out[1] = (this[1] + next[1]) - centre;
+                    }
+                } else {
+                    // Every point with a point beyond it along u and v;
+                    // those of the last column come out wrong and are
+                    // redone below.
+                    let m = n - nu - 1;
+                    let (a, b, e, f) = (&src[..m], &src[1..=m], &src[nu..nu + m], &src[nu + 1..]);
+                    for (o, (((a, b), e), f)) in dst[..m].iter_mut().zip(a.iter().zip(b).zip(e).zip(f)) {
+                        *o = 0.25 * (a + b + e + f);
                     }
                     // The last column: its edge's midpoint, reflected.
-                    row[nu - 1] = (this[nu - 1] + next[nu - 1]) - row[nu - 2];
-                    this.copy_from_slice(&row);
+                    let rows =
+                        dst.chunks_exact_mut(nu).zip(src.chunks_exact(nu).zip(src[nu..].chunks_exact(nu)));
+                    for (out, (this, next)) in rows {
+                        out[nu - 1] = (this[nu - 1] + next[nu - 1]) - out[nu - 2];
+                    }
                 }
-                let (before, last) = plane[(nv - 2) * nu..].split_at_mut(nu);
-                let m = nu - 1;
-                let (a, b, c) = (&last[..m], &last[1..], &before[..m]);
-                for (out, ((a, b), c)) in row.iter_mut().zip(a.iter().zip(b).zip(c)) {
-                    *out = (a + b) - c;
+                let last = (nv - 1) * nu;
+                for k in last..last + nu - 1 {
+                    dst[k] = (src[k] + src[k + 1]) - dst[k - nu];
                 }
                 // The last corner: the parallelogram of its three neighbours.
-                row[nu - 1] = row[nu - 2] + before[nu - 1] - before[nu - 2];
-                last.copy_from_slice(&row);
+                let k = n - 1;
+                dst[k] = dst[k - 1] + dst[k - nu] - dst[k - nu - 1];
             }
+            std::mem::swap(plane, &mut out);
         };
         // Ci and Oi are what shading makes, not what it reads; du and dv
         // are the steps, the same at the centres.
@@ -285,7 +304,13 @@ mod tests {
     /// column one step beyond, and a varying primitive variable with them.
     #[test]
     fn points_move_to_the_centres_of_the_micropolygons_they_start() {
-        let (nu, nv) = (4, 3);
+        // A grid of several micropolygons across, and one of one (a curve).
+        for (nu, nv) in [(4, 3), (2, 5)] {
+            centres_of(nu, nv);
+        }
+    }
+
+    fn centres_of(nu: usize, nv: usize) {
         let mut g = Grid::new(nu, nv);
         let value = |i: f32, j: f32| Vec3::new(2.0 * i + 0.5 * j, 3.0 * j - i, 1.0);
         for j in 0..nv {
