@@ -891,7 +891,7 @@ struct ShadingWork {
     context: ShadingContext,
     grid: Grid,
     /// P, u and v at the grid's points while it is shaded at its
-    /// micropolygons' centres.
+    /// micropolygons' centres, then P at the centres.
     corners: Vec<f32>,
     nanos: u64,
 }
@@ -942,7 +942,9 @@ impl Shader<'_> {
         };
         // Under constant shading a micropolygon shows the value at its
         // centre, so that is where it is shaded; where it is drawn (and
-        // trimmed) stays at its corners.
+        // trimmed) stays at its corners, moved by whatever the surface
+        // shader moved its centre by (old shaders displace in the surface
+        // shader).
         let centred =
             a.shading_interpolation == ShadingInterpolation::Constant && job.surface.shades_at_centres();
         if centred {
@@ -952,15 +954,18 @@ impl Shader<'_> {
                 corners.extend_from_slice(grid.plane(g));
             }
             grid.move_to_centres();
+            corners.extend_from_slice(grid.plane(Global::P));
         }
         context.shade_surface(self.env, &object.info, grid, &shaders);
         if centred {
-            let mut at = 0;
-            for g in [Global::P, Global::u, Global::v] {
-                let plane = grid.plane_mut(g);
-                plane.copy_from_slice(&work.corners[at..at + plane.len()]);
-                at += plane.len();
+            let n = grid.len();
+            let (corner_p, rest) = work.corners.split_at(3 * n);
+            let (uv, centre_p) = rest.split_at(2 * n);
+            for ((p, &corner), &centre) in grid.plane_mut(Global::P).iter_mut().zip(corner_p).zip(centre_p) {
+                *p = corner + (*p - centre);
             }
+            grid.plane_mut(Global::u).copy_from_slice(&uv[..n]);
+            grid.plane_mut(Global::v).copy_from_slice(&uv[n..]);
         }
         job.surface.finish(grid);
         let motion = motion_keys(movement, grid, &deformed, &undisplaced);
