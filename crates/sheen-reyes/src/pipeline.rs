@@ -281,13 +281,16 @@ fn reach(
 ) -> Reach {
     let a = object.attributes();
     let w = frame.camera.world_to_camera;
-    let displacement = match (&a.displacement, &a.displacement_bound) {
-        (Some(shader), Some((radius, space))) if *radius > 0.0 && radius.is_finite() => {
+    // The bound holds whichever shader displaces: the displacement shader,
+    // or a surface shader that moves P, as older shaders do.
+    let displacement = match &a.displacement_bound {
+        Some((radius, space)) if *radius > 0.0 && radius.is_finite() => {
+            let shader = a.displacement.as_ref().or(a.surface.as_ref());
             let to_camera = match space.as_str() {
                 "object" | "" => Some(object.primitive.object_to_world * w),
                 "world" => Some(w),
                 "camera" | "current" | "eye" => Some(Matrix::IDENTITY),
-                "shader" => Some(shader.shader_to_world * w),
+                "shader" => Some(shader.map_or(object.primitive.object_to_world, |s| s.shader_to_world) * w),
                 name => frame.coordinate_systems.iter().find(|(n, _)| n == name).map(|(_, m)| *m * w),
             };
             match to_camera {

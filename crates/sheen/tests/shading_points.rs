@@ -1,13 +1,14 @@
 //! Where a micropolygon is shaded (docs/shading-interpolation.md): under
 //! constant shading at its centre, so a colour ramp comes out where it is
 //! and not half a micropolygon off; and a surface shader that moves P (as
-//! old shaders displace) moves the surface under either interpolation.
+//! old shaders displace) moves the surface under either interpolation,
+//! within its `displacementbound`.
 
 use sheen_tex::read_image;
 use std::path::PathBuf;
 use std::process::Command;
 
-const SIZE: u32 = 64;
+const SIZE: u32 = 40;
 
 /// Renders `world` with the shader `src` (named `name`) under an
 /// orthographic camera over [−2, 2]², one sample a pixel at its centre,
@@ -45,7 +46,7 @@ fn a_constant_micropolygon_shows_the_value_at_its_centre() {
     // Blue rises from 0 at the left edge to 1 at the right across a square
     // diced into micropolygons 4 pixels wide: each shows the ramp's value at
     // its centre, so along a row the pixels are right on average (a
-    // corner's value would be 2 pixels, 0.03, short everywhere).
+    // corner's value would be 2 pixels, 0.05, short everywhere).
     let ramp = "surface ramp() { Ci = color(0, 0, (xcomp(P) + 2) / 4); Oi = 1; }";
     let square = "ShadingRate 16\nPolygon \"P\" [-2 -2 5  -2 2 5  2 2 5  2 -2 5]";
     let pixels = render("ramp", ramp, "constant", square);
@@ -54,14 +55,16 @@ fn a_constant_micropolygon_shows_the_value_at_its_centre() {
         (0..SIZE as usize).map(|x| pixels[row + x][1] - (x as f32 + 0.5) / SIZE as f32).sum::<f32>()
             / SIZE as f32;
     let steps = (1..SIZE as usize).filter(|&x| pixels[row + x][1] != pixels[row + x - 1][1]).count();
-    assert!(steps < 32, "constant micropolygons are flat: {steps} changes along the row");
+    assert!(steps < 20, "constant micropolygons are flat: {steps} changes along the row");
     assert!(bias.abs() < 0.01, "the ramp is off by {bias} on average");
 }
 
 #[test]
 fn a_surface_shader_that_moves_p_moves_the_surface() {
     // P pushed out by 0.3 along N: the unit sphere covers a disc of radius
-    // 1.3, under either interpolation.
+    // 1.3, under either interpolation, and its displacement bound holds
+    // for the surface shader as for a displacement shader (no warning: its
+    // micropolygons reach buckets its undisplaced bound does not).
     let grow = "surface grow() { P += normalize(N) * 0.3; Ci = 1; Oi = 1; }";
     for interpolation in ["constant", "smooth"] {
         let pixels = render(
