@@ -213,6 +213,7 @@ WorldEnd
         .unwrap();
     assert!(out.status.success() && out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
     let pixels = read_png(&image);
+    let _ = std::fs::remove_dir_all(&work);
     let l = normalize(from);
     let v = [0.0, 0.0, -1.0];
     let (tl, tv) = (dot(dir, l), dot(dir, v));

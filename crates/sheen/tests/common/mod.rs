@@ -45,7 +45,9 @@ WorldEnd
         .unwrap();
     assert!(out.status.success(), "sheen failed:\n{}", String::from_utf8_lossy(&out.stderr));
     assert!(out.stderr.is_empty(), "unexpected messages:\n{}", String::from_utf8_lossy(&out.stderr));
-    read_png(&image)
+    let pixels = read_png(&image);
+    let _ = std::fs::remove_dir_all(&dir);
+    pixels
 }
 
 pub fn read_png(path: &Path) -> Vec<[f64; 3]> {
