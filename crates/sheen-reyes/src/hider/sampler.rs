@@ -722,7 +722,7 @@ impl BucketSampler {
                 }
             }
             let (blo, bhi) = ([lo[0] - rx, lo[1] - ry], [hi[0] + rx, hi[1] + ry]);
-            let Some((px0, py0, px1, py1)) = self.region.pixels_under(blo, bhi) else { continue };
+            let Some(pixels) = self.region.pixels_under(blo, bhi) else { continue };
             // Nothing of the micropolygon in this stratum is nearer than
             // this (less the rounding of the exact test's interpolation).
             let mut z_near = e0.z_near.min(e1.z_near);
@@ -736,35 +736,9 @@ impl BucketSampler {
             let z_near = z_near - (1e-5 * z_near.abs() + 1e-30);
             // With no key inside the stratum the corners move linearly
             // from its start to its end: a cheap stand-in weeds out the
-            // samples it cannot cover before the exact test (set up when
-            // a sample first needs it).
-            let mut sweep: Option<Option<Sweep>> = None;
-            for py in py0..=py1 {
-                let first = self.region.stratum_offset(s, px0, py);
-                let end = first + (px1 - px0) as usize + 1;
-                for start in (first..end).step_by(LANES) {
-                    let mut live = lanes_before(start, end);
-                    if !self.all_depths {
-                        live &= not_nearer(&self.opaque_z_by_time, start, z_near);
-                    }
-                    if live == 0 {
-                        continue;
-                    }
-                    let samples = &self.region.in_stratum;
-                    let sweep = sweep.get_or_insert_with(|| {
-                        linear.then(|| Sweep::between(e0, e1, [t0, t1], motion, near)).flatten()
-                    });
-                    // The stand-in lies within the box (but for rounding,
-                    // which its slack covers); the exact kernel needs it.
-                    let covered = match sweep {
-                        Some(sweep) => sweep.may_cover(samples, start, live),
-                        None => {
-                            motion.covering(samples, start, live & in_box(samples, start, end, [blo, bhi]))
-                        }
-                    };
-                    self.sample_covered(covered, start, Order::Time, motion, corners, key, grid);
-                }
-            }
+            // samples it cannot cover before the exact test.
+            let sweep = if linear { Sweep::between(e0, e1, [t0, t1], motion, near) } else { None };
+            self.sample_stratum(s, pixels, [blo, bhi], z_near, sweep.as_ref(), motion, corners, key, grid);
         }
         self.stratum_ends = ends;
     }
@@ -805,7 +779,6 @@ impl BucketSampler {
             std::array::from_fn(|c| boxes[0][c] + (boxes[1][c] - boxes[0][c]) * u)
         };
         let sweep = Sweep::between(&ends[0], &ends[1], keys, motion, near);
-        let stride = self.region.pixels().width() as usize;
         let mut end_box = at(first);
         for s in first..=last {
             let (b0, b1) = (end_box, at(s + 1));
@@ -814,33 +787,55 @@ impl BucketSampler {
                 [b0[0].min(b1[0]) - rx, b0[1].min(b1[1]) - ry],
                 [b0[2].max(b1[2]) + rx, b0[3].max(b1[3]) + ry],
             );
-            let Some((px0, py0, px1, py1)) = self.region.pixels_under(blo, bhi) else { continue };
+            let Some(pixels) = self.region.pixels_under(blo, bhi) else { continue };
             // Nothing of the micropolygon in this stratum is nearer than
             // this (less the rounding of the exact test's interpolation).
             let z_near = b0[4].min(b1[4]);
             let z_near = z_near - (1e-5 * z_near.abs() + 1e-30);
-            let width = (px1 - px0) as usize + 1;
-            let mut row = self.region.stratum_offset(s, px0, py0);
-            for _ in py0..=py1 {
-                let (first, end) = (row, row + width);
-                row += stride;
-                for start in (first..end).step_by(LANES) {
-                    let mut live = lanes_before(start, end);
-                    if !self.all_depths {
-                        live &= not_nearer(&self.opaque_z_by_time, start, z_near);
-                    }
-                    if live == 0 {
-                        continue;
-                    }
-                    let samples = &self.region.in_stratum;
-                    let covered = match &sweep {
-                        Some(sweep) => sweep.may_cover(samples, start, live),
-                        None => {
-                            motion.covering(samples, start, live & in_box(samples, start, end, [blo, bhi]))
-                        }
-                    };
-                    self.sample_covered(covered, start, Order::Time, motion, corners, key, grid);
+            self.sample_stratum(s, pixels, [blo, bhi], z_near, sweep.as_ref(), motion, corners, key, grid);
+        }
+    }
+
+    /// Samples time stratum `s` of a moving micropolygon over `pixels`
+    /// (x0, y0, x1, y1, inclusive) under its box `bounds`: each row's
+    /// samples eight at a time, dropped where the opaque depth is already
+    /// nearer than `z_near`, weeded by the stand-in `sweep` (or, without
+    /// one, by the box and the exact eight-lane test), then tested exactly.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn sample_stratum(
+        &mut self,
+        s: usize,
+        (px0, py0, px1, py1): (i32, i32, i32, i32),
+        bounds: [[f32; 2]; 2],
+        z_near: f32,
+        sweep: Option<&Sweep>,
+        motion: &Motion,
+        corners: [usize; 4],
+        key: u64,
+        grid: &ShadedGrid,
+    ) {
+        let (width, stride) = ((px1 - px0) as usize + 1, self.region.pixels().width() as usize);
+        let mut row = self.region.stratum_offset(s, px0, py0);
+        for _ in py0..=py1 {
+            let (first, end) = (row, row + width);
+            row += stride;
+            for start in (first..end).step_by(LANES) {
+                let mut live = lanes_before(start, end);
+                if !self.all_depths {
+                    live &= not_nearer(&self.opaque_z_by_time, start, z_near);
                 }
+                if live == 0 {
+                    continue;
+                }
+                let samples = &self.region.in_stratum;
+                // The stand-in lies within the box (but for rounding,
+                // which its slack covers); the exact kernel needs it.
+                let covered = match sweep {
+                    Some(sweep) => sweep.may_cover(samples, start, live),
+                    None => motion.covering(samples, start, live & in_box(samples, start, end, bounds)),
+                };
+                self.sample_covered(covered, start, Order::Time, motion, corners, key, grid);
             }
         }
     }
