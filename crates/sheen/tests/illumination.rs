@@ -69,27 +69,35 @@ Surface "biaseddiffuse" "Ka" [0] "Kd" [1] "bias" [{b}]"#,
     }
 }
 
-#[test]
-fn the_glossy_highlight_is_flat_topped() {
+/// The chapter's glossy surface (roughness `r`, sharpness `s`) under a
+/// distant light from the viewer's upper right, rendered on the sphere,
+/// with its formula as a function of the normal.
+fn glossy(r: f64, s: f64, name: &str) -> (Vec<[f64; 3]>, impl Fn([f64; 3]) -> [f64; 3]) {
     let l = normalize([1.0, 0.0, -1.0]);
     let h = normalize([l[0], l[1], l[2] - 1.0]);
-    for (r, s) in [(0.1, 0.5), (0.2, 0.9)] {
-        let world = format!(
-            r#"{}
+    let world = format!(
+        r#"{}
 Surface "glossy" "Ka" [0] "Kd" [0] "Ks" [1] "roughness" [{r}] "sharpness" [{s}]"#,
-            light(l)
-        );
-        let pixels = render(&format!("glossy-{r}-{s}"), &world);
-        let w = 0.18 * (1.0 - s);
-        let err = mean_error(&pixels, 0.88, |n| {
-            let v = if dot(n, l) >= 0.0 {
-                smoothstep(0.72 - w, 0.72 + w, dot(n, h).max(0.0).powf(1.0 / r))
-            } else {
-                0.0
-            };
-            [v; 3]
-        });
-        check(&format!("glossy {r} {s}"), err, 0.01);
+        light(l)
+    );
+    let pixels = render(&format!("{name}-{r}-{s}"), &world);
+    let w = 0.18 * (1.0 - s);
+    let model = move |n: [f64; 3]| {
+        let v = if dot(n, l) >= 0.0 {
+            smoothstep(0.72 - w, 0.72 + w, dot(n, h).max(0.0).powf(1.0 / r))
+        } else {
+            0.0
+        };
+        [v; 3]
+    };
+    (pixels, model)
+}
+
+#[test]
+fn the_glossy_highlight_is_flat_topped() {
+    for (r, s) in [(0.1, 0.5), (0.2, 0.9)] {
+        let (pixels, model) = glossy(r, s, "glossy");
+        check(&format!("glossy {r} {s}"), mean_error(&pixels, 0.88, model), 0.01);
     }
 }
 
@@ -100,24 +108,9 @@ Surface "glossy" "Ka" [0] "Kd" [0] "Ks" [1] "roughness" [{r}] "sharpness" [{s}]"
 /// each pixel, as the box filter averages).
 #[test]
 fn the_glossy_spot_sits_where_its_formula_puts_it_by_default() {
-    let l = normalize([1.0, 0.0, -1.0]);
-    let h = normalize([l[0], l[1], l[2] - 1.0]);
     for (r, s) in [(0.1, 0.5), (0.2, 0.9), (0.05, 1.0)] {
-        let world = format!(
-            r#"{}
-Surface "glossy" "Ka" [0] "Kd" [0] "Ks" [1] "roughness" [{r}] "sharpness" [{s}]"#,
-            light(l)
-        );
-        let pixels = render(&format!("glossy-spot-{r}-{s}"), &world);
-        let w = 0.18 * (1.0 - s);
-        let errors = pixel_errors(&pixels, 0.95, |n| {
-            let v = if dot(n, l) >= 0.0 {
-                smoothstep(0.72 - w, 0.72 + w, dot(n, h).max(0.0).powf(1.0 / r))
-            } else {
-                0.0
-            };
-            [v; 3]
-        });
+        let (pixels, model) = glossy(r, s, "glossy-spot");
+        let errors = pixel_errors(&pixels, 0.95, model);
         let mean = errors.iter().sum::<f64>() / errors.len() as f64;
         let p98 = errors[errors.len() * 98 / 100];
         eprintln!(
