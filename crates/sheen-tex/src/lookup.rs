@@ -105,13 +105,7 @@ impl Footprint {
     /// The parallelogram with one corner at `corner` and edges `a`, `b`
     /// (a micropolygon: the point and its steps along u and v).
     pub fn parallelogram(corner: (f32, f32), a: (f32, f32), b: (f32, f32)) -> Footprint {
-        Footprint {
-            s: corner.0 + 0.5 * (a.0 + b.0),
-            t: corner.1 + 0.5 * (a.1 + b.1),
-            ss: (a.0 * a.0 + b.0 * b.0) / 12.0,
-            st: (a.0 * a.1 + b.0 * b.1) / 12.0,
-            tt: (a.1 * a.1 + b.1 * b.1) / 12.0,
-        }
+        Footprint::centred((corner.0 + 0.5 * (a.0 + b.0), corner.1 + 0.5 * (a.1 + b.1)), a, b)
     }
 
     /// The parallelogram centred on `centre` with edges `a`, `b` (a
