@@ -62,3 +62,16 @@ fn no_file_names_a_path_outside_the_repository() {
         found.join("\n")
     );
 }
+
+/// The licence the workspace declares (`MIT OR Apache-2.0`) comes with
+/// the repository, one file per licence, as Rust projects ship them.
+#[test]
+fn the_declared_licences_are_in_the_repository() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let manifest = fs::read_to_string(root.join("Cargo.toml")).unwrap();
+    assert!(manifest.contains("license = \"MIT OR Apache-2.0\""), "the workspace licence changed");
+    let mit = fs::read_to_string(root.join("LICENSE-MIT")).unwrap();
+    assert!(mit.starts_with("MIT License") && mit.contains("Permission is hereby granted"));
+    let apache = fs::read_to_string(root.join("LICENSE-APACHE")).unwrap();
+    assert!(apache.contains("Apache License") && apache.contains("Version 2.0, January 2004"));
+}
