@@ -75,3 +75,48 @@ fn the_declared_licences_are_in_the_repository() {
     let apache = fs::read_to_string(root.join("LICENSE-APACHE")).unwrap();
     assert!(apache.contains("Apache License") && apache.contains("Version 2.0, January 2004"));
 }
+
+/// Comments cite the implementer's notes (`rib.md`, `rsl.md`, `reyes.md`,
+/// `raytrace.md`) by section; the notes live outside the repository, so
+/// `docs/references.md` says what each cited section is about. Every
+/// section cited anywhere in the tree must be listed there.
+#[test]
+fn every_cited_reference_section_is_listed() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap();
+    let listing = fs::read_to_string(root.join("docs/references.md")).unwrap();
+    // Each listed section, as "note §number", from the tables under each
+    // note's heading.
+    let mut listed = std::collections::HashSet::new();
+    let mut note = String::new();
+    for line in listing.lines() {
+        if let Some(rest) = line.strip_prefix("## `") {
+            note = rest.split('`').next().unwrap().to_string();
+        } else if let Some(rest) = line.strip_prefix("| §") {
+            listed.insert(format!("{note} §{}", rest.split(' ').next().unwrap()));
+        }
+    }
+    let mut files = Vec::new();
+    walk(&root, &mut files);
+    let mut missing = std::collections::BTreeSet::new();
+    for file in &files {
+        let text = String::from_utf8_lossy(&fs::read(file).unwrap()).into_owned();
+        for name in ["rib.md", "rsl.md", "reyes.md", "raytrace.md"] {
+            for (at, _) in text.match_indices(name) {
+                // "rib.md §8.8", "rib.md`, §8.8": the section number that follows.
+                let after = &text[at + name.len()..];
+                let after = after.trim_start_matches(['`', ',', ' ']);
+                let Some(number) = after.strip_prefix('§') else { continue };
+                let number: String = number.chars().take_while(|c| c.is_ascii_digit() || *c == '.').collect();
+                let cited = format!("{name} §{}", number.trim_end_matches('.'));
+                if !listed.contains(&cited) {
+                    missing.insert(format!("{cited} ({})", file.strip_prefix(&root).unwrap().display()));
+                }
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "sections cited but not in docs/references.md:\n{}",
+        missing.into_iter().collect::<Vec<_>>().join("\n")
+    );
+}
