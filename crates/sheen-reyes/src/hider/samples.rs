@@ -82,6 +82,47 @@ pub(crate) struct SampleRegion {
     pub(super) lens_stratum_of: Vec<u32>,
     pub(super) in_lens: SampleLanes,
     lens_bounds: Vec<[f32; 4]>,
+    /// The memory of the last bucket's times and lens points, kept with
+    /// its length so that the next bucket of the same size writes over it
+    /// without zeroing it first.
+    stash: Stash,
+}
+
+/// Arrays of times and lens points set aside between buckets
+/// ([`SampleRegion::reset`] empties the arrays in use, which tells the
+/// sampler that a bucket has no times or lens points yet).
+#[derive(Default)]
+struct Stash {
+    /// In `in_cells` t, lens_x, lens_y, then `in_stratum` x, y, t, lens_x,
+    /// lens_y.
+    floats: [Vec<f32>; 8],
+    /// `by_time`, `stratum_of` and `lens_slot` (or `lens_stratum_of`).
+    indices: [Vec<u32>; 3],
+}
+
+/// Sets `spare` aside as `v`'s memory when `v` holds something, leaving `v`
+/// empty.
+fn stash<T>(v: &mut Vec<T>, spare: &mut Vec<T>) {
+    if !v.is_empty() {
+        *spare = std::mem::take(v);
+    }
+}
+
+/// Gives `v` `n` values (and `pad` copies of `end` after them) in the
+/// memory of `spare` when `on`, else leaves it empty. The caller writes
+/// every one of the `n` values, so they are zeroed only where the memory
+/// grows.
+fn from_stash<T: Copy + Default>(v: &mut Vec<T>, spare: &mut Vec<T>, on: bool, n: usize, pad: usize, end: T) {
+    if !on {
+        stash(v, spare);
+        return;
+    }
+    if v.is_empty() {
+        *v = std::mem::take(spare);
+    }
+    v.truncate(n);
+    v.resize(n, T::default());
+    v.extend(std::iter::repeat_n(end, pad));
 }
 
 /// Samples component by component, each array followed by `SAMPLE_PAD`
@@ -135,27 +176,38 @@ impl SampleRegion {
             lens_stratum_of: std::mem::take(&mut self.lens_stratum_of),
             in_lens: std::mem::take(&mut self.in_lens),
             lens_bounds: std::mem::take(&mut self.lens_bounds),
+            stash: std::mem::take(&mut self.stash),
         };
-        self.lens_slot.clear();
         self.by_lens.clear();
-        self.lens_stratum_of.clear();
-        self.by_time.clear();
-        self.stratum_of.clear();
-        self.sub.clear();
+        let [cells_t, cells_lx, cells_ly, strata_x, strata_y, strata_t, strata_lx, strata_ly] =
+            &mut self.stash.floats;
+        let (cells, strata) = (&mut self.in_cells, &mut self.in_stratum);
+        stash(&mut cells.t, cells_t);
+        stash(&mut cells.lens_x, cells_lx);
+        stash(&mut cells.lens_y, cells_ly);
+        stash(&mut strata.x, strata_x);
+        stash(&mut strata.y, strata_y);
+        stash(&mut strata.t, strata_t);
+        stash(&mut strata.lens_x, strata_lx);
+        stash(&mut strata.lens_y, strata_ly);
+        let [by_time, stratum_of, lens_slot] = &mut self.stash.indices;
+        stash(&mut self.by_time, by_time);
+        stash(&mut self.stratum_of, stratum_of);
+        stash(&mut self.lens_slot, lens_slot);
+        stash(&mut self.lens_stratum_of, lens_slot);
         let l = LATTICE as i32;
         let scale = (1.0 / (l * xs) as f32, 1.0 / (l * ys) as f32);
         let n = (self.gw * self.gh) as usize;
         let gw = self.gw as usize;
+        // Every value is written below: only growth is zeroed.
+        self.sub.truncate(n);
         self.sub.resize(n, [0; 2]);
         let lanes = &mut self.in_cells;
-        for (v, pad) in [(&mut lanes.x, f32::NAN), (&mut lanes.y, f32::NAN)] {
-            v.clear();
+        for v in [&mut lanes.x, &mut lanes.y] {
+            v.truncate(n);
             v.resize(n, 0.0);
-            v.extend(std::iter::repeat_n(pad, SAMPLE_PAD));
+            v.extend(std::iter::repeat_n(f32::NAN, SAMPLE_PAD));
         }
-        lanes.t.clear();
-        lanes.lens_x.clear();
-        lanes.lens_y.clear();
         // Pixel by pixel (one hash each, one mix for every two samples),
         // into the cells' row-by-row order; written once, straight into
         // every array that holds them (this runs for every sample of every
@@ -204,57 +256,56 @@ impl SampleRegion {
         let count = (xs * ys) as usize;
         let gw = self.gw as usize;
         self.shutter = shutter;
-        let padded = |v: &mut Vec<f32>, on: bool, pad: f32| {
-            v.clear();
-            if on {
-                v.resize(n, 0.0);
-                v.extend(std::iter::repeat_n(pad, SAMPLE_PAD));
-            }
-        };
         let time = shutter.is_some();
+        // Every value of each array in use is written below, into the
+        // memory of the last bucket's (this runs for every bucket).
+        let [cells_t, cells_lx, cells_ly, strata_x, strata_y, strata_t, strata_lx, strata_ly] =
+            &mut self.stash.floats;
         let (cells, strata) = (&mut self.in_cells, &mut self.in_stratum);
-        padded(&mut cells.t, time, f32::NAN);
-        padded(&mut cells.lens_x, lens, 0.0);
-        padded(&mut cells.lens_y, lens, 0.0);
+        let (nan, pad) = (f32::NAN, SAMPLE_PAD);
+        from_stash(&mut cells.t, cells_t, time, n, pad, nan);
+        from_stash(&mut cells.lens_x, cells_lx, lens, n, pad, 0.0);
+        from_stash(&mut cells.lens_y, cells_ly, lens, n, pad, 0.0);
         // The stratum order exists only with times.
-        padded(&mut strata.x, time, f32::NAN);
-        padded(&mut strata.y, time, f32::NAN);
-        padded(&mut strata.t, time, f32::NAN);
-        padded(&mut strata.lens_x, time && lens, 0.0);
-        padded(&mut strata.lens_y, time && lens, 0.0);
-        self.by_time.clear();
-        self.stratum_of.clear();
-        if time {
-            self.by_time.resize(n, 0);
-            self.stratum_of.resize(n, 0);
-        }
-        self.lens_slot.clear();
+        from_stash(&mut strata.x, strata_x, time, n, pad, nan);
+        from_stash(&mut strata.y, strata_y, time, n, pad, nan);
+        from_stash(&mut strata.t, strata_t, time, n, pad, nan);
+        from_stash(&mut strata.lens_x, strata_lx, time && lens, n, pad, 0.0);
+        from_stash(&mut strata.lens_y, strata_ly, time && lens, n, pad, 0.0);
+        let [by_time, stratum_of, lens_slot] = &mut self.stash.indices;
+        from_stash(&mut self.by_time, by_time, time, n, 0, 0);
+        from_stash(&mut self.stratum_of, stratum_of, time, n, 0, 0);
+        stash(&mut self.lens_stratum_of, lens_slot);
+        from_stash(&mut self.lens_slot, lens_slot, lens, n, 0, 0);
         self.by_lens.clear();
-        self.lens_stratum_of.clear();
-        if lens {
-            self.lens_slot.resize(n, 0);
-        }
         let pixels = (self.gw / xs * (self.gh / ys)) as usize;
         let mut perm = vec![0u32; count];
-        let firsts = permutation_firsts(count);
+        let mut draws = Draws::new(count);
+        // A pixel's jitters (time; lens x, y), drawn all at once.
+        let (mut jitter, mut jitter_y) = (vec![0.0f32; count], vec![0.0f32; count]);
         // Each stratum's column and row within its pixel, and its cell's
         // place from the pixel's first cell (no integer division per
         // sample).
-        let column_row: Vec<(i32, i32)> = (0..count as i32).map(|k| (k % xs, k / xs)).collect();
-        let cell_offset: Vec<usize> = column_row.iter().map(|&(a, b)| b as usize * gw + a as usize).collect();
+        let column_row: Vec<(f32, f32)> =
+            (0..count as i32).map(|k| ((k % xs) as f32, (k / xs) as f32)).collect();
+        let cell_offset: Vec<usize> = (0..count).map(|k| k / xs as usize * gw + k % xs as usize).collect();
         let (px0, py0) = (self.gx0.div_euclid(xs), self.gy0.div_euclid(ys));
+        let (fcount, fxs, fys) = (count as f32, xs as f32, ys as f32);
         let mut pixel = 0;
         for py in py0..py0 + self.gh / ys {
             let first_row = (py - py0) as usize * ys as usize * gw;
             for px in px0..px0 + self.gw / xs {
                 let first = first_row + (px - px0) as usize * xs as usize;
                 if let Some((open, close)) = shutter {
-                    permutation(&mut perm, rng::hash(px, py, 1, rng::TIME_SEED), &firsts);
+                    permutation(&mut perm, rng::hash(px, py, 1, rng::TIME_SEED), &mut draws);
                     let h = rng::hash(px, py, 2, rng::TIME_SEED);
-                    for (k, &stratum) in perm.iter().enumerate() {
-                        let (jitter, _) = rng::pair(h, k as u32);
-                        let tau = (stratum as f32 + jitter) / count as f32;
-                        let i = first + cell_offset[k];
+                    for (k, j) in jitter.iter_mut().enumerate() {
+                        *j = rng::pair(h, k as u32).0;
+                    }
+                    for ((&stratum, &offset_in_pixel), &jitter) in perm.iter().zip(&cell_offset).zip(&jitter)
+                    {
+                        let tau = (stratum as f32 + jitter) / fcount;
+                        let i = first + offset_in_pixel;
                         let t = open + (close - open) * tau;
                         let offset = stratum as usize * pixels + pixel;
                         cells.t[i] = t;
@@ -266,14 +317,16 @@ impl SampleRegion {
                     }
                 }
                 if lens {
-                    permutation(&mut perm, rng::hash(px, py, 1, rng::LENS_SEED), &firsts);
+                    permutation(&mut perm, rng::hash(px, py, 1, rng::LENS_SEED), &mut draws);
                     let h = rng::hash(px, py, 2, rng::LENS_SEED);
-                    for (k, &stratum) in perm.iter().enumerate() {
-                        let (jx, jy) = rng::pair(h, k as u32);
+                    for (k, (jx, jy)) in jitter.iter_mut().zip(jitter_y.iter_mut()).enumerate() {
+                        (*jx, *jy) = rng::pair(h, k as u32);
+                    }
+                    let lens_points = perm.iter().zip(&cell_offset).zip(jitter.iter().zip(&jitter_y));
+                    for ((&stratum, &offset_in_pixel), (&jx, &jy)) in lens_points {
                         let (a, b) = column_row[stratum as usize];
-                        let (a, b) = (a as f32, b as f32);
-                        let i = first + cell_offset[k];
-                        let [lx, ly] = concentric_disc((a + jx) / xs as f32, (b + jy) / ys as f32);
+                        let i = first + offset_in_pixel;
+                        let [lx, ly] = concentric_disc((a + jx) / fxs, (b + jy) / fys);
                         cells.lens_x[i] = lx;
                         cells.lens_y[i] = ly;
                         self.lens_slot[i] = (stratum as usize * pixels + pixel) as u32;
@@ -525,15 +578,37 @@ pub(super) struct Cells {
 }
 
 /// A permutation of 0..n drawn from `seed` (Fisher–Yates).
-fn permutation(out: &mut [u32], seed: u32, firsts: &[u32]) {
+fn permutation(out: &mut [u32], seed: u32, draws: &mut Draws) {
+    // The draws first, all at once (a loop that vectorises), then the swaps.
+    for ((j, &first), &slots) in draws.j.iter_mut().zip(&draws.firsts).zip(&draws.slots) {
+        // rng::hash(i, 0, seed, rng::TIME_SEED), its first half shared by
+        // every pixel.
+        *j = (rng::unit(rng::hash_last(first, seed)) * slots) as u32;
+    }
     for (i, v) in out.iter_mut().enumerate() {
         *v = i as u32;
     }
     for i in (1..out.len()).rev() {
-        // rng::hash(i, 0, seed, rng::TIME_SEED), its first half shared by
-        // every pixel.
-        let j = (rng::unit(rng::hash_last(firsts[i], seed)) * (i + 1) as f32) as usize;
-        out.swap(i, j.min(i));
+        out.swap(i, (draws.j[i] as usize).min(i));
+    }
+}
+
+/// What [`permutation`] needs for `count` items: the first half of each
+/// item's hash, the item's number of places (i + 1), and room for the
+/// draws.
+struct Draws {
+    firsts: Vec<u32>,
+    slots: Vec<f32>,
+    j: Vec<u32>,
+}
+
+impl Draws {
+    fn new(count: usize) -> Draws {
+        Draws {
+            firsts: permutation_firsts(count),
+            slots: (0..count).map(|i| (i + 1) as f32).collect(),
+            j: vec![0; count],
+        }
     }
 }
 
