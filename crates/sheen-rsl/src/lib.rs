@@ -55,14 +55,47 @@ pub fn compile(
     compile_preprocessed(map, file, &pp, diags)
 }
 
+/// Checks a file that need not define a shader — a header, or a library
+/// of functions an editor has open: every problem [`compile`] reports but
+/// that one.
+pub fn check_functions(map: &SourceMap, file: FileId, opts: &CompileOptions) -> Diagnostics {
+    let mut diags = Diagnostics::new();
+    let pp = syntax::preprocess(map, file, opts, &mut diags);
+    checked(map, &pp, diags).1
+}
+
 /// Parses and checks the preprocessed tokens of `file` (`diags` holds the
 /// preprocessor's diagnostics).
 pub(crate) fn compile_preprocessed(
     map: &SourceMap,
     file: FileId,
     pp: &syntax::Preprocessed,
-    mut diags: Diagnostics,
+    diags: Diagnostics,
 ) -> (Option<Arc<ShaderProgram>>, Diagnostics) {
+    let (program, mut diags) = checked(map, pp, diags);
+    if diags.has_errors() {
+        return (None, diags);
+    }
+    if program.is_none() {
+        // Else a renderer asked for it could only say "has errors".
+        diags.push(
+            Diagnostic::error(
+                "this file defines no shader: no `surface`, `displacement`, `light`, `volume`, `imager` \
+                 or `transformation` definition is left after preprocessing",
+            )
+            .at(Span::new(file, 0, 0)),
+        );
+    }
+    (program.map(Arc::new), diags)
+}
+
+/// Parses and checks the preprocessed tokens: the shader the file defines,
+/// if any, and every diagnostic in reading order.
+fn checked(
+    map: &SourceMap,
+    pp: &syntax::Preprocessed,
+    mut diags: Diagnostics,
+) -> (Option<ShaderProgram>, Diagnostics) {
     // What a missing header declares would be reported at every use (one
     // forgotten `-I` gave 14 errors); like a C compiler, stop here.
     if pp.missing_include {
@@ -78,18 +111,5 @@ pub(crate) fn compile_preprocessed(
     diags
         .list
         .sort_by_key(|d| d.primary.as_ref().map(|(s, _)| (s.file, s.start)).unwrap_or((FileId(u32::MAX), 0)));
-    if diags.has_errors() {
-        return (None, diags);
-    }
-    if program.is_none() {
-        // Else a renderer asked for it could only say "has errors".
-        diags.push(
-            Diagnostic::error(
-                "this file defines no shader: no `surface`, `displacement`, `light`, `volume`, `imager` \
-                 or `transformation` definition is left after preprocessing",
-            )
-            .at(Span::new(file, 0, 0)),
-        );
-    }
-    (program.map(Arc::new), diags)
+    (program, diags)
 }

@@ -7,6 +7,7 @@
 //! status is 0 only when no error was reported (warnings do not count).
 
 mod display;
+mod lsp;
 mod progress;
 mod report;
 mod resources;
@@ -97,6 +98,10 @@ enum Command {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true, value_name = "ARGS")]
         args: Vec<String>,
     },
+    /// Serve the Language Server Protocol on standard input and output, for
+    /// editors: diagnostics as you type, hover, go-to-definition,
+    /// completion and document symbols for `.sl` files.
+    Lsp,
 }
 
 /// What a shader compiler takes on its command line besides the file.
@@ -169,6 +174,7 @@ fn main() -> ExitCode {
             txmake::run(&reporter, &args);
             (false, summary(&reporter, false))
         }
+        Command::Lsp => (true, lsp::run()),
     };
     let _ = quiet;
     if ok {
@@ -326,6 +332,11 @@ fn read_rib(map: &SourceMap, reporter: &dyn Reporter, file: &str, ri: &mut dyn s
 fn check(map: &SourceMap, reporter: &StderrReporter, file: &Path, flags: &CompilerFlags) {
     if holds_rib(file) {
         check_rib(map, reporter, file);
+    } else if file.extension().is_some_and(|e| e == "h") {
+        // A header need not define a shader.
+        compile_with(map, reporter, file, flags, |map, id, options| {
+            (None, sheen_rsl::check_functions(map, id, options))
+        });
     } else {
         compile_file(map, reporter, file, flags);
     }
@@ -441,6 +452,22 @@ fn compile_file(
     path: &Path,
     flags: &CompilerFlags,
 ) -> Option<Arc<ShaderProgram>> {
+    compile_with(map, reporter, path, flags, sheen_rsl::compile)
+}
+
+/// Reads `path` and runs `compile` on it with the include directories and
+/// macros `sheen check` uses, reporting what it says.
+fn compile_with(
+    map: &SourceMap,
+    reporter: &dyn Reporter,
+    path: &Path,
+    flags: &CompilerFlags,
+    compile: impl FnOnce(
+        &SourceMap,
+        sheen_diag::FileId,
+        &CompileOptions,
+    ) -> (Option<Arc<ShaderProgram>>, sheen_rsl::Diagnostics),
+) -> Option<Arc<ShaderProgram>> {
     let bytes = match std::fs::read(path) {
         Ok(b) => b,
         Err(e) => {
@@ -455,7 +482,7 @@ fn compile_file(
     dirs.extend(flags.include.iter().cloned());
     dirs.extend(std::env::var_os("SHEEN_SHADERS").iter().flat_map(std::env::split_paths));
     let (program, diags) =
-        sheen_rsl::compile(map, file, &CompileOptions { include_dirs: dirs, defines: flags.defines() });
+        compile(map, file, &CompileOptions { include_dirs: dirs, defines: flags.defines() });
     for d in diags.list {
         reporter.report(d);
     }

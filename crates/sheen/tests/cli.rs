@@ -441,3 +441,27 @@ fn a_window_display_never_writes_over_a_file_display() {
     assert!(!dir.join("bike").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A header holds functions, not a shader: `sheen check` finds its mistakes
+/// but does not ask it for a shader, while a `.sl` file of functions alone
+/// is still told it defines none (a renderer could not use it).
+#[test]
+fn a_header_is_checked_without_asking_for_a_shader() {
+    let dir = scratch("header");
+    let functions = "float twice(float x) { return 2 * x; }\n";
+    std::fs::write(dir.join("lib.h"), functions).unwrap();
+    std::fs::write(dir.join("lib.sl"), functions).unwrap();
+    std::fs::write(dir.join("bad.h"), "float twice(float x) { return 2 * y; }\n").unwrap();
+    let o = sheen(&dir, &["check", "lib.h"]);
+    assert_eq!((o.status.code(), stderr(&o).as_str()), (Some(0), "0 errors, 0 warnings\n"));
+    let o = sheen(&dir, &["check", "lib.sl"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).starts_with("error: this file defines no shader"), "{}", stderr(&o));
+    let o = sheen(&dir, &["check", "bad.h"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        stderr(&o),
+        "error: `y` is not declared\n  --> bad.h:1:35\n  |\n1 | float twice(float x) { return 2 * y; }\n  |                                   ^\n  |\n  \
+         = did you mean `E`, `I` or `N`?\n\n1 error, 0 warnings\n"
+    );
+}
