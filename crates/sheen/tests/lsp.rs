@@ -237,6 +237,38 @@ fn an_editor_sees_what_sheen_check_says_then_finds_its_way_around() {
     let unknown = client.request("textDocument/rename", json!({}));
     assert_eq!(unknown["error"]["code"], -32601, "{unknown}");
 
+    // A chapter shader: its model comes from illumination.h beside it.
+    let shaders = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shaders").canonicalize().unwrap();
+    let glossy = std::fs::read_to_string(shaders.join("glossy.sl")).unwrap();
+    let glossy_uri = uri_of(&shaders.join("glossy.sl"));
+    client.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": glossy_uri, "languageId": "rsl", "version": 1, "text": glossy}}),
+    );
+    assert_eq!(client.diagnostics_for(&glossy_uri), Vec::<Value>::new());
+    let on = |needle: &str| json!({"textDocument": {"uri": glossy_uri}, "position": position_of(&glossy, needle, 0)});
+    let hover = client.request("textDocument/hover", on("Glossy("));
+    let text = hover["result"]["contents"]["value"].as_str().unwrap();
+    assert!(text.contains("color Glossy(normal Nn; vector V; float roughness; float sharpness)"), "{text}");
+    assert!(text.contains("A flat-topped highlight"), "{text}");
+    let def = client.request("textDocument/definition", on("Glossy("));
+    assert_eq!(def["result"]["uri"], uri_of(&shaders.join("illumination.h")));
+    let header = std::fs::read_to_string(shaders.join("illumination.h")).unwrap();
+    assert_eq!(
+        def["result"]["range"]["start"]["line"],
+        header[..header.find("color Glossy(").unwrap()].matches('\n').count()
+    );
+    let def = client.request("textDocument/definition", on("\"illumination.h\""));
+    assert_eq!(def["result"]["uri"], uri_of(&shaders.join("illumination.h")), "{def}");
+    let hover = client.request("textDocument/hover", on("roughness,"));
+    assert!(hover["result"]["contents"]["value"].as_str().unwrap().contains("float roughness"), "{hover}");
+    let symbols = client.request("textDocument/documentSymbol", json!({"textDocument": {"uri": glossy_uri}}));
+    let shader = &symbols["result"][0];
+    assert_eq!(shader["name"], "glossy");
+    let params: Vec<&str> =
+        shader["children"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
+    assert_eq!(params, ["Ka", "Kd", "Ks", "roughness", "sharpness", "specularcolor"]);
+
     assert_eq!(client.request("shutdown", Value::Null)["result"], Value::Null);
     client.notify("exit", Value::Null);
     assert!(client.child.wait().unwrap().success());

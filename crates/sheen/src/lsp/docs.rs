@@ -149,3 +149,20 @@ const BUILTINS: &[(&str, &str)] = &[
     ("incident", "In a lighting loop: the incident direction from the light."),
     ("opposite", "In a lighting loop: the direction opposite to incidence."),
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_meaning_is_of_a_built_in_or_global_there_is() {
+        for (name, _) in BUILTINS {
+            assert!(sheen_rsl::builtins::exists(name), "{name} is not a built-in");
+        }
+        let globals: Vec<&str> = sheen_rsl::ir::GlobalVar::ALL.iter().map(|g| g.name()).collect();
+        for (name, _) in GLOBALS {
+            assert!(globals.contains(name), "{name} is not a global");
+        }
+        assert_eq!(GLOBALS.len(), globals.len(), "a global has no meaning");
+    }
+}

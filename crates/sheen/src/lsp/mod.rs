@@ -290,7 +290,11 @@ impl Server {
         let Some(a) = self.analyse(uri) else {
             return Err((ErrorCode::InvalidParams, format!("{uri} is not open")));
         };
+        // The file's own symbols, not those of the headers it includes.
         let symbol = |s: &symbols::Outline| -> Option<Value> {
+            if s.span.file != a.file {
+                return None;
+            }
             let range = range_in(&a.map, a.file, s.span)?;
             let selection = range_in(&a.map, a.file, s.name_span)?;
             Some(

@@ -157,9 +157,6 @@ impl Walk<'_> {
     fn comment_above(&self, span: Span) -> Option<String> {
         let file = self.map.get(span.file)?;
         let before = file.text.get(..span.start as usize)?.trim_end();
-        // The start of the line the definition begins on.
-        let before = &before[..before.rfind('\n').map_or(0, |i| i + 1)];
-        let before = before.trim_end();
         let comment = if let Some(body) = before.strip_suffix("*/") {
             let start = body.rfind("/*")?;
             body[start + 2..].trim().trim_start_matches('*').to_string()
