@@ -12,12 +12,14 @@ pub mod builtins;
 mod cache;
 mod headers;
 pub mod ir;
+mod layers;
 mod program;
 mod sema;
 mod syntax;
 
 pub use cache::ShaderCache;
 pub use headers::{standard_header, STANDARD_HEADERS};
+pub use layers::{connection_mismatch, link_layers, Connection, LayerVar, LayerVarInfo, Mismatch};
 pub use program::{ParamInfo, ParamOverride, ParamValue, ShaderProgram, Type, ValueType};
 pub use sheen_diag::{Diagnostic, Diagnostics, FileId, SourceMap, Span};
 

@@ -132,8 +132,17 @@ pub struct ShaderProgram {
 }
 
 impl ShaderProgram {
-    /// The parameter called `name`, with its index.
+    /// The parameter called `name`, with its index. A layered shader
+    /// (see [`crate::link_layers`]) has a parameter list per layer: the
+    /// last layer's comes first, as Aqsis looks up a layered shader's
+    /// parameters for message passing and output variables.
     pub fn param(&self, name: &str) -> Option<(usize, &ParamInfo)> {
-        self.params.iter().enumerate().find(|(_, p)| p.name == name)
+        self.params.iter().enumerate().rev().find(|(_, p)| p.name == name)
+    }
+
+    /// Every parameter called `name`, with its index: one per layer of a
+    /// layered shader that has it (a primitive variable reaches them all).
+    pub fn params_named<'a>(&'a self, name: &'a str) -> impl Iterator<Item = (usize, &'a ParamInfo)> + 'a {
+        self.params.iter().enumerate().filter(move |(_, p)| p.name == name)
     }
 }

@@ -26,6 +26,7 @@ mod cond;
 pub mod frame;
 mod geometry;
 mod include;
+mod layers;
 mod motion;
 mod options;
 mod primvars;

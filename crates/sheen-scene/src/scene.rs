@@ -6,6 +6,7 @@
 use crate::cond::Branch;
 use crate::frame::*;
 use crate::include::Program;
+use crate::layers::LayerGroup;
 use crate::motion::Motion;
 use crate::primvars::{prim_vars, ClassCounts};
 use crate::shaders::{bind, prman_background_params, LoadError, ShaderLoader};
@@ -68,6 +69,10 @@ pub(crate) struct GraphicsState {
     /// `ScopedCoordinateSystem` spaces, innermost last, with the same
     /// matrices as [`Frame::coordinate_systems`].
     pub scoped_spaces: Vec<(String, Matrix)>,
+    /// The layers of the current surface and displacement shaders when
+    /// `ShaderLayer` made them (`None` once `Surface`/`Displacement` replaced them).
+    pub surface_layers: Option<Arc<LayerGroup>>,
+    pub displacement_layers: Option<Arc<LayerGroup>>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -206,6 +211,8 @@ impl<'a> Scene<'a> {
                 ctm_keys: Vec::new(),
                 reversed: false,
                 scoped_spaces: Vec::new(),
+                surface_layers: None,
+                displacement_layers: None,
             },
             blocks: Vec::new(),
             world: None,
@@ -456,6 +463,7 @@ impl<'a> Scene<'a> {
         }
         let search_path = self.options.options.search_paths.get("shader").to_string();
         let fallback = match kind {
+            _ if request == "ShaderLayer" => "the layer is left out",
             ShaderKind::Surface => "the object gets the default surface",
             ShaderKind::Light => "the light is left out",
             _ => "the object gets none",
@@ -809,6 +817,7 @@ impl Ri for Scene<'_> {
         if self.attribute_sample("Surface", at) {
             let s = self.shader("Surface", ShaderKind::Surface, name, params, at);
             self.attrs().surface = s;
+            self.state.surface_layers = None;
         }
     }
 
@@ -816,6 +825,7 @@ impl Ri for Scene<'_> {
         if self.attribute_sample("Displacement", at) {
             let s = self.shader("Displacement", ShaderKind::Displacement, name, params, at);
             self.attrs().displacement = s;
+            self.state.displacement_layers = None;
         }
     }
 
@@ -1173,7 +1183,7 @@ impl Ri for Scene<'_> {
 
     fn other(&mut self, r: &GenericRequest) {
         // Unknown requests were warned about by the reader.
-        if r.known {
+        if r.known && !self.layer_request(r) {
             self.unsupported(r.name, r.loc.request);
         }
     }
