@@ -1,0 +1,142 @@
+//! Shader layers as a user writes them: three layers of a surface chained
+//! by `ConnectShaderLayers` on a square whose `s` and `t` are known at
+//! every pixel, so the colour the chain must compute is known in closed
+//! form there — and is what the image holds, camera rays and traced rays
+//! alike.
+
+mod common;
+
+use common::scratch;
+use std::path::Path;
+use std::process::Command;
+
+const SIDE: usize = 64;
+/// Cells along each side of the square.
+const CELLS: usize = 4;
+
+/// Layer `a` numbers the cell each point is in (the cell count is a
+/// parameter, given on its `ShaderLayer`), and writes a `Ci` a later
+/// layer must replace.
+const CELLS_SL: &str = "surface cells(uniform float cells = 2; output varying float cell = 0;) {
+    cell = floor(s * cells) + cells * floor(t * cells);
+    Ci = color(1, 0, 1);
+    Oi = 1;
+}
+";
+
+/// Layer `b` turns a cell number into a colour, and a uniform gain.
+const RAMP_SL: &str = "surface ramp(varying float index = 99; uniform float scale = 1;
+        output varying color Cout = 0; output uniform float gain = 0;) {
+    Cout = color(mod(index, 4) / 4, floor(index / 4) / 4, scale);
+    gain = 2 * scale;
+}
+";
+
+/// Layer `c` scales that colour and adds a bias (fed from a uniform
+/// parameter of the first layer into a varying one).
+const MIX_SL: &str = "surface mix(varying color Cin = color(1, 1, 1); uniform float g = 0; varying float bias = 0;) {
+    Ci = Cin * g + bias * color(0.01, 0.02, 0.03);
+    Oi = Os;
+}
+";
+
+/// A mirror: the colour seen along the reflected ray.
+const MIRROR_SL: &str =
+    "surface tmirror() { vector R = reflect(normalize(I), normalize(N)); Ci = trace(P, R); Oi = 1; }";
+
+const LAYERS: &str = r#"ShaderLayer "surface" "cells" "a" "uniform float cells" [4]
+ShaderLayer "surface" "ramp" "b" "float scale" [0.25]
+ShaderLayer "surface" "mix" "c"
+ConnectShaderLayers "surface" "a" "cell" "b" "index"
+ConnectShaderLayers "surface" "b" "Cout" "c" "Cin"
+ConnectShaderLayers "surface" "b" "gain" "c" "g"
+ConnectShaderLayers "surface" "a" "cells" "c" "bias"
+"#;
+
+/// What the chain computes in cell (i, j), in the shaders' f32 arithmetic.
+fn chain(i: usize, j: usize) -> [f32; 3] {
+    let (cells, scale) = (CELLS as f32, 0.25f32);
+    let index = i as f32 + cells * j as f32;
+    let cout = [(index % 4.0) / 4.0, (index / 4.0).floor() / 4.0, scale];
+    let gain = 2.0 * scale;
+    let bias = [0.01f32, 0.02, 0.03];
+    std::array::from_fn(|c| cout[c] * gain + cells * bias[c])
+}
+
+/// Renders `world` at SIDE × SIDE in floats (orthographic, the screen
+/// [0, 1]², no filtering across pixels) and returns RGB per pixel.
+fn render(name: &str, world: &str) -> Vec<[f32; 3]> {
+    let dir = scratch(name);
+    for (file, text) in [("cells.sl", CELLS_SL), ("ramp.sl", RAMP_SL), ("mix.sl", MIX_SL), ("tmirror.sl", MIRROR_SL)] {
+        std::fs::write(dir.join(file), text).unwrap();
+    }
+    let rib = format!(
+        "Option \"searchpath\" \"shader\" [\"{}:@\"]\nFormat {SIDE} {SIDE} 1\nProjection \"orthographic\"\n\
+         ScreenWindow 0 1 0 1\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\nQuantize \"rgba\" 0 0 0 0\n\
+         Display \"out.tif\" \"file\" \"rgb\"\nWorldBegin\n{world}WorldEnd\n",
+        dir.display()
+    );
+    std::fs::write(dir.join("scene.rib"), rib).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_sheen"))
+        .current_dir(&dir)
+        .args(["render", "scene.rib"])
+        .env("SHEEN_SHADER_CACHE", "off")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "sheen failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stderr.is_empty(), "unexpected messages:\n{}", String::from_utf8_lossy(&out.stderr));
+    let pixels = read_float_tiff(&dir.join("out.tif"));
+    let _ = std::fs::remove_dir_all(&dir);
+    pixels
+}
+
+fn read_float_tiff(path: &Path) -> Vec<[f32; 3]> {
+    let mut dec = tiff::decoder::Decoder::new(std::fs::File::open(path).unwrap()).unwrap();
+    assert_eq!(dec.dimensions().unwrap(), (SIDE as u32, SIDE as u32));
+    match dec.read_image().unwrap() {
+        tiff::decoder::DecodingResult::F32(v) => v.chunks(3).map(|p| [p[0], p[1], p[2]]).collect(),
+        _ => panic!("not a float image"),
+    }
+}
+
+/// The square [0, 1]² at z = 1 with s across and t down the image, as
+/// raster x / SIDE and raster y / SIDE.
+const SQUARE: &str = "Patch \"bilinear\" \"P\" [0 1 1  1 1 1  0 0 1  1 0 1]\n";
+
+/// Every pixel at least three pixels inside its cell (away from the
+/// micropolygons that straddle a cell's edge) against the chain.
+fn assert_chain(pixels: &[[f32; 3]], x0: usize, width: usize) {
+    let cell = SIDE / CELLS;
+    for y in 0..SIDE {
+        for x in x0..x0 + width {
+            let (fx, fy) = ((x - x0) * CELLS * cell / width % cell, y % cell);
+            if !(3..cell - 3).contains(&fx) || !(3..cell - 3).contains(&fy) {
+                continue;
+            }
+            let (i, j) = ((x - x0) * CELLS / width, y / cell);
+            let (got, want) = (pixels[y * SIDE + x], chain(i, j));
+            for c in 0..3 {
+                assert!((got[c] - want[c]).abs() < 1e-6, "pixel ({x}, {y}) in cell ({i}, {j}): {got:?}, want {want:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn three_chained_layers_give_the_colour_the_chain_computes() {
+    let pixels = render("layers-chain", &format!("{LAYERS}{SQUARE}"));
+    assert_chain(&pixels, 0, SIDE);
+}
+
+/// Seen in a mirror facing the camera one unit behind it, the layered
+/// square (hidden from the camera) shows each point where the camera
+/// would see it directly: the hits are shaded with all three layers.
+#[test]
+fn traced_rays_see_the_layered_shader_too() {
+    let world = format!(
+        "AttributeBegin\nAttribute \"visibility\" \"camera\" [0] \"specular\" [1]\n{LAYERS}{SQUARE}AttributeEnd\n\
+         Surface \"tmirror\"\nPolygon \"P\" [0 1 2  1 1 2  1 0 2  0 0 2]\n"
+    );
+    let pixels = render("layers-traced", &world);
+    assert_chain(&pixels, 0, SIDE);
+}
