@@ -92,7 +92,11 @@ pub struct Connection {
 /// program's parameters are the layers' parameters one layer after
 /// another, so parameter `i` of layer `k` is parameter `i` plus the
 /// parameter counts of the layers before `k`.
-pub fn link_layers(name: &str, layers: &[(&ShaderProgram, Span)], connections: &[Connection]) -> ShaderProgram {
+pub fn link_layers(
+    name: &str,
+    layers: &[(&ShaderProgram, Span)],
+    connections: &[Connection],
+) -> ShaderProgram {
     let mut code = Code::default();
     // Each layer's registers, renumbered: its globals become the shared
     // ones (the first layer to use a global owns its register).
@@ -232,18 +236,24 @@ fn renumber(inst: &Inst, reg: &impl Fn(Reg) -> Reg, pc: u32, args: u32, param: u
         Inst::Copy { dst, src } => Inst::Copy { dst: reg(dst), src: reg(src) },
         Inst::FloatToTriple { dst, src } => Inst::FloatToTriple { dst: reg(dst), src: reg(src) },
         Inst::FloatToMatrix { dst, src } => Inst::FloatToMatrix { dst: reg(dst), src: reg(src) },
-        Inst::MakeTriple { dst, x, y, z } => Inst::MakeTriple { dst: reg(dst), x: reg(x), y: reg(y), z: reg(z) },
+        Inst::MakeTriple { dst, x, y, z } => {
+            Inst::MakeTriple { dst: reg(dst), x: reg(x), y: reg(y), z: reg(z) }
+        }
         Inst::MakeMatrix { dst, start } => Inst::MakeMatrix { dst: reg(dst), start: start + args },
         Inst::Unary { op, dst, a } => Inst::Unary { op, dst: reg(dst), a: reg(a) },
         Inst::Binary { op, dst, a, b } => Inst::Binary { op, dst: reg(dst), a: reg(a), b: reg(b) },
-        Inst::Select { dst, cond, a, b } => Inst::Select { dst: reg(dst), cond: reg(cond), a: reg(a), b: reg(b) },
+        Inst::Select { dst, cond, a, b } => {
+            Inst::Select { dst: reg(dst), cond: reg(cond), a: reg(a), b: reg(b) }
+        }
         Inst::ArrayGet { dst, array, index } => {
             Inst::ArrayGet { dst: reg(dst), array: reg(array), index: reg(index) }
         }
         Inst::ArraySet { array, index, src } => {
             Inst::ArraySet { array: reg(array), index: reg(index), src: reg(src) }
         }
-        Inst::Call { builtin, dst, start, len } => Inst::Call { builtin, dst: o(dst), start: start + args, len },
+        Inst::Call { builtin, dst, start, len } => {
+            Inst::Call { builtin, dst: o(dst), start: start + args, len }
+        }
         Inst::Jump { target } => Inst::Jump { target: target + pc },
         Inst::JumpIfNot { cond, target } => Inst::JumpIfNot { cond: reg(cond), target: target + pc },
         Inst::IfBegin { cond, else_pc } => Inst::IfBegin { cond: reg(cond), else_pc: else_pc + pc },

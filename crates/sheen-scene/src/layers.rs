@@ -210,7 +210,8 @@ impl Scene<'_> {
                     b.name, a.name
                 ),
             };
-            self.reporter.report(Diagnostic::error(message).at(at.arg(3)).with_secondary(b.span, "declared here"));
+            self.reporter
+                .report(Diagnostic::error(message).at(at.arg(3)).with_secondary(b.span, "declared here"));
             return;
         }
         group.connections.push(Connection {
@@ -261,7 +262,8 @@ impl Scene<'_> {
             group.layers[k].name, program.name
         ))
         .at(at);
-        let candidates = program.params.iter().map(|p| p.name.as_str()).chain(GlobalVar::ALL.iter().map(|g| g.name()));
+        let candidates =
+            program.params.iter().map(|p| p.name.as_str()).chain(GlobalVar::ALL.iter().map(|g| g.name()));
         if let Some(s) = closest_name(name, candidates) {
             d = d.with_note(format!("did you mean `{s}`?"));
         }

@@ -483,13 +483,13 @@ fn missing_world_end_is_an_error_and_the_frame_is_still_made() {
 #[test]
 fn unsupported_requests_warn_once() {
     let (frames, diags) = run(
-        "WorldBegin\nShaderLayer \"surface\" \"plastic\" \"a\"\nShaderLayer \"surface\" \"matte\" \"b\"\nSphere 1 -1 1 360\nWorldEnd",
+        "WorldBegin\nResource \"a\" \"attributes\"\nResource \"b\" \"attributes\"\nSphere 1 -1 1 360\nWorldEnd",
     );
     assert_eq!(frames[0].primitives.len(), 1);
     assert_eq!(
         diags,
-        "warning: `ShaderLayer` is not supported yet; ignoring it\n  --> t.rib:2:1\n  |\n2 | ShaderLayer \"surface\" \"plastic\" \"a\"\n  | ^^^^^^^^^^^\n  |\n  \
-         = later `ShaderLayer` requests are ignored without a warning\n\n"
+        "warning: `Resource` is not supported yet; ignoring it\n  --> t.rib:2:1\n  |\n2 | Resource \"a\" \"attributes\"\n  | ^^^^^^^^\n  |\n  \
+         = later `Resource` requests are ignored without a warning\n\n"
     );
 }
 

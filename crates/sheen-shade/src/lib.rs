@@ -495,7 +495,9 @@ impl ShadingContext {
         }
         let primvars = if matches!(role, Role::OnGrid) { &grid.primvars[..] } else { &[] };
         // Every layer of a layered shader with a parameter of the name.
-        for (pv, (i, info)) in primvars.iter().flat_map(|pv| b.program.params_named(&pv.name).map(move |p| (pv, p))) {
+        for (pv, (i, info)) in
+            primvars.iter().flat_map(|pv| b.program.params_named(&pv.name).map(move |p| (pv, p)))
+        {
             let Some(&reg) = code.params.get(i) else { continue };
             let size = info.ty.item_count();
             if pv.components != size {

@@ -34,7 +34,8 @@ const RAMP_SL: &str = "surface ramp(varying float index = 99; uniform float scal
 
 /// Layer `c` scales that colour and adds a bias (fed from a uniform
 /// parameter of the first layer into a varying one).
-const MIX_SL: &str = "surface mix(varying color Cin = color(1, 1, 1); uniform float g = 0; varying float bias = 0;) {
+const MIX_SL: &str =
+    "surface mix(varying color Cin = color(1, 1, 1); uniform float g = 0; varying float bias = 0;) {
     Ci = Cin * g + bias * color(0.01, 0.02, 0.03);
     Oi = Os;
 }
@@ -43,6 +44,14 @@ const MIX_SL: &str = "surface mix(varying color Cin = color(1, 1, 1); uniform fl
 /// A mirror: the colour seen along the reflected ray.
 const MIRROR_SL: &str =
     "surface tmirror() { vector R = reflect(normalize(I), normalize(N)); Ci = trace(P, R); Oi = 1; }";
+
+/// A layer that returns early on the left half, and one after it.
+const EARLY_SL: &str =
+    "surface early() { Ci = color(1, 0, 0); Oi = 1; if (s < 0.5) return; Ci = color(0, 1, 0); }";
+const LATE_SL: &str = "surface late() { Ci += color(0, 0, 1); }";
+
+/// An atmosphere that shows two parameters of the surface it follows.
+const READER_SL: &str = "volume reader() { float scale = -1, cells = -1; surface(\"scale\", scale); surface(\"cells\", cells); Ci = color(scale, cells / 8, 0); }";
 
 const LAYERS: &str = r#"ShaderLayer "surface" "cells" "a" "uniform float cells" [4]
 ShaderLayer "surface" "ramp" "b" "float scale" [0.25]
@@ -67,7 +76,15 @@ fn chain(i: usize, j: usize) -> [f32; 3] {
 /// [0, 1]², no filtering across pixels) and returns RGB per pixel.
 fn render(name: &str, world: &str) -> Vec<[f32; 3]> {
     let dir = scratch(name);
-    for (file, text) in [("cells.sl", CELLS_SL), ("ramp.sl", RAMP_SL), ("mix.sl", MIX_SL), ("tmirror.sl", MIRROR_SL)] {
+    for (file, text) in [
+        ("cells.sl", CELLS_SL),
+        ("ramp.sl", RAMP_SL),
+        ("mix.sl", MIX_SL),
+        ("tmirror.sl", MIRROR_SL),
+        ("early.sl", EARLY_SL),
+        ("late.sl", LATE_SL),
+        ("reader.sl", READER_SL),
+    ] {
         std::fs::write(dir.join(file), text).unwrap();
     }
     let rib = format!(
@@ -116,7 +133,10 @@ fn assert_chain(pixels: &[[f32; 3]], x0: usize, width: usize) {
             let (i, j) = ((x - x0) * CELLS / width, y / cell);
             let (got, want) = (pixels[y * SIDE + x], chain(i, j));
             for c in 0..3 {
-                assert!((got[c] - want[c]).abs() < 1e-6, "pixel ({x}, {y}) in cell ({i}, {j}): {got:?}, want {want:?}");
+                assert!(
+                    (got[c] - want[c]).abs() < 1e-6,
+                    "pixel ({x}, {y}) in cell ({i}, {j}): {got:?}, want {want:?}"
+                );
             }
         }
     }
@@ -139,4 +159,27 @@ fn traced_rays_see_the_layered_shader_too() {
     );
     let pixels = render("layers-traced", &world);
     assert_chain(&pixels, 0, SIDE);
+}
+
+/// A `return` ends its own layer only: the next layer still runs on every
+/// point and sees the `Ci` each point was left with.
+#[test]
+fn a_layer_that_returns_ends_only_itself() {
+    let layers = "ShaderLayer \"surface\" \"early\" \"a\"\nShaderLayer \"surface\" \"late\" \"b\"\n";
+    let pixels = render("layers-return", &format!("{layers}{SQUARE}"));
+    for y in 0..SIDE {
+        for x in (0..SIDE / 2 - 2).chain(SIDE / 2 + 2..SIDE) {
+            let want = if x < SIDE / 2 { [1.0, 0.0, 1.0] } else { [0.0, 1.0, 1.0] };
+            assert_eq!(pixels[y * SIDE + x], want, "pixel ({x}, {y})");
+        }
+    }
+}
+
+/// Message passing finds each layer's parameters as its `ShaderLayer`
+/// gave them (`scale` of the second layer, `cells` of the first), as it
+/// reads any shader's instance values.
+#[test]
+fn message_passing_reads_the_layers_parameters() {
+    let pixels = render("layers-messages", &format!("Atmosphere \"reader\"\n{LAYERS}{SQUARE}"));
+    assert!(pixels.iter().all(|p| *p == [0.25, 0.5, 0.0]), "{:?}", &pixels[..4]);
 }
