@@ -53,6 +53,13 @@ const LATE_SL: &str = "surface late() { Ci += color(0, 0, 1); }";
 /// An atmosphere that shows two parameters of the surface it follows.
 const READER_SL: &str = "volume reader() { float scale = -1, cells = -1; surface(\"scale\", scale); surface(\"cells\", cells); Ci = color(scale, cells / 8, 0); }";
 
+/// Displacement layers: the first picks a height per column of cells, the
+/// second moves each point that far toward the camera; the surface shows
+/// the depth it is left at.
+const LIFT_SL: &str = "displacement lift(uniform float steps = 2; output varying float height = 0;) { height = floor(s * steps) / 8; }";
+const PUSH_SL: &str = "displacement push(varying float amount = 1;) { P += vector(0, 0, -amount); N = calculatenormal(P); }";
+const DEPTH_SL: &str = "surface showdepth() { Ci = color(zcomp(P), 0, 0); Oi = 1; }";
+
 const LAYERS: &str = r#"ShaderLayer "surface" "cells" "a" "uniform float cells" [4]
 ShaderLayer "surface" "ramp" "b" "float scale" [0.25]
 ShaderLayer "surface" "mix" "c"
@@ -84,6 +91,9 @@ fn render(name: &str, world: &str) -> Vec<[f32; 3]> {
         ("early.sl", EARLY_SL),
         ("late.sl", LATE_SL),
         ("reader.sl", READER_SL),
+        ("lift.sl", LIFT_SL),
+        ("push.sl", PUSH_SL),
+        ("showdepth.sl", DEPTH_SL),
     ] {
         std::fs::write(dir.join(file), text).unwrap();
     }
@@ -182,4 +192,22 @@ fn a_layer_that_returns_ends_only_itself() {
 fn message_passing_reads_the_layers_parameters() {
     let pixels = render("layers-messages", &format!("Atmosphere \"reader\"\n{LAYERS}{SQUARE}"));
     assert!(pixels.iter().all(|p| *p == [0.25, 0.5, 0.0]), "{:?}", &pixels[..4]);
+}
+
+/// Displacement layers chain as surface ones do: the image shows each
+/// column of cells at the depth the two layers put it.
+#[test]
+fn displacement_layers_move_the_points_as_the_chain_says() {
+    let world = "Attribute \"displacementbound\" \"sphere\" [0.5]\nSurface \"showdepth\"\n\
+                 ShaderLayer \"displacement\" \"lift\" \"a\" \"steps\" [4]\nShaderLayer \"displacement\" \"push\" \"b\"\n\
+                 ConnectShaderLayers \"displacement\" \"a\" \"height\" \"b\" \"amount\"\n";
+    let pixels = render("layers-displacement", &format!("{world}{SQUARE}"));
+    let cell = SIDE / CELLS;
+    for y in 0..SIDE {
+        for x in (0..SIDE).filter(|x| (3..cell - 3).contains(&(x % cell))) {
+            let want = 1.0 - (x / cell) as f32 / 8.0;
+            let got = pixels[y * SIDE + x];
+            assert!((got[0] - want).abs() < 1e-6 && got[1] == 0.0, "pixel ({x}, {y}): {got:?}, want depth {want}");
+        }
+    }
 }
