@@ -57,7 +57,8 @@ const READER_SL: &str = "volume reader() { float scale = -1, cells = -1; surface
 /// second moves each point that far toward the camera; the surface shows
 /// the depth it is left at.
 const LIFT_SL: &str = "displacement lift(uniform float steps = 2; output varying float height = 0;) { height = floor(s * steps) / 8; }";
-const PUSH_SL: &str = "displacement push(varying float amount = 1;) { P += vector(0, 0, -amount); N = calculatenormal(P); }";
+const PUSH_SL: &str =
+    "displacement push(varying float amount = 1;) { P += vector(0, 0, -amount); N = calculatenormal(P); }";
 const DEPTH_SL: &str = "surface showdepth() { Ci = color(zcomp(P), 0, 0); Oi = 1; }";
 
 const LAYERS: &str = r#"ShaderLayer "surface" "cells" "a" "uniform float cells" [4]
@@ -207,7 +208,10 @@ fn displacement_layers_move_the_points_as_the_chain_says() {
         for x in (0..SIDE).filter(|x| (3..cell - 3).contains(&(x % cell))) {
             let want = 1.0 - (x / cell) as f32 / 8.0;
             let got = pixels[y * SIDE + x];
-            assert!((got[0] - want).abs() < 1e-6 && got[1] == 0.0, "pixel ({x}, {y}): {got:?}, want depth {want}");
+            assert!(
+                (got[0] - want).abs() < 1e-6 && got[1] == 0.0,
+                "pixel ({x}, {y}): {got:?}, want depth {want}"
+            );
         }
     }
 }
