@@ -208,6 +208,12 @@ pub fn link_layers(
             code.spans.push(conn.span);
         }
         code.params.extend(c.params.iter().map(|&r| reg(r)));
+        // One register per parameter keeps every later layer's parameter
+        // numbers in step (a program made by hand may have no code).
+        for _ in c.params.len()..program.params.len() {
+            code.params.push(code.regs.len() as Reg);
+            code.regs.push(dead_register());
+        }
         code.uses_lights |= c.uses_lights;
         code.has_illuminate |= c.has_illuminate;
         params.extend(program.params.iter().cloned());
@@ -294,5 +300,59 @@ fn renumber(inst: &Inst, reg: &impl Fn(Reg) -> Reg, pc: u32, args: u32, param: u
         Inst::GatherIterEnd { next_pc } => Inst::GatherIterEnd { next_pc: next_pc + pc },
         Inst::GatherEnd => Inst::GatherEnd,
         Inst::ParamInit { param: p, skip_pc } => Inst::ParamInit { param: p + param, skip_pc: skip_pc + pc },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{compile, CompileOptions, SourceMap};
+
+    fn shader(map: &SourceMap, name: &str, text: &str) -> std::sync::Arc<ShaderProgram> {
+        let file = map.add(name, text);
+        compile(map, file, &CompileOptions::default()).0.expect("compiles")
+    }
+
+    /// Two layers become one program: parameters one layer after another,
+    /// one register per global, the fed parameter's default skipped and
+    /// the copy right after the first layer's code.
+    #[test]
+    fn layers_share_globals_and_a_connection_copies_after_its_source() {
+        let map = SourceMap::new();
+        let a = shader(&map, "a.sl", "surface a(output varying float f = 0;) { f = s; Ci = 1; }");
+        let b = shader(&map, "b.sl", "surface b(varying float g = 3; float k = 1;) { Ci = Ci * g * k; }");
+        let span = Span::new(sheen_diag::FileId(0), 0, 0);
+        let conn =
+            Connection { from_layer: 0, from: LayerVar::Param(0), to_layer: 1, to: LayerVar::Param(0), span };
+        let linked = link_layers("a+b", &[(&a, span), (&b, span)], &[conn]);
+        let names: Vec<&str> = linked.params.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["f", "g", "k"]);
+        assert_eq!(linked.code.params.len(), 3);
+        let ci: Vec<_> = linked.code.globals.iter().filter(|(g, _)| *g == GlobalVar::Ci).collect();
+        assert_eq!(ci.len(), 1);
+        let (f, g) = (linked.code.params[0], linked.code.params[1]);
+        let copy =
+            linked.code.insts.iter().position(|i| *i == Inst::Copy { dst: g, src: f }).expect("the copy");
+        assert_eq!(copy, a.code.insts.len(), "right after the first layer");
+        let inits: Vec<u32> = linked
+            .code
+            .insts
+            .iter()
+            .filter_map(|i| match i {
+                Inst::ParamInit { param, .. } => Some(*param),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(inits, [0, 2], "g's default is skipped, k's is not");
+    }
+
+    #[test]
+    fn only_a_float_is_promoted_and_never_varying_into_uniform() {
+        let info = |base, varying| LayerVarInfo { var: LayerVar::Param(0), ty: Type::scalar(base), varying };
+        let (f, c) = (ValueType::Float, ValueType::Color);
+        assert_eq!(connection_mismatch(&info(f, false), &info(c, true)), None);
+        assert_eq!(connection_mismatch(&info(c, false), &info(f, false)), Some(Mismatch::Type));
+        assert_eq!(connection_mismatch(&info(c, true), &info(c, false)), Some(Mismatch::Storage));
+        assert_eq!(connection_mismatch(&info(ValueType::Point, true), &info(c, true)), Some(Mismatch::Type));
     }
 }
