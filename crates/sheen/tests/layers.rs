@@ -61,6 +61,10 @@ const PUSH_SL: &str =
     "displacement push(varying float amount = 1;) { P += vector(0, 0, -amount); N = calculatenormal(P); }";
 const DEPTH_SL: &str = "surface showdepth() { Ci = color(zcomp(P), 0, 0); Oi = 1; }";
 
+/// Two layers with a parameter of one name.
+const TINT_A_SL: &str = "surface tinta(varying float k = 0;) { Ci = color(k, 0, 0); Oi = 1; }";
+const TINT_B_SL: &str = "surface tintb(varying float k = 0;) { Ci += color(0, k, 0); }";
+
 const LAYERS: &str = r#"ShaderLayer "surface" "cells" "a" "uniform float cells" [4]
 ShaderLayer "surface" "ramp" "b" "float scale" [0.25]
 ShaderLayer "surface" "mix" "c"
@@ -95,6 +99,8 @@ fn render(name: &str, world: &str) -> Vec<[f32; 3]> {
         ("lift.sl", LIFT_SL),
         ("push.sl", PUSH_SL),
         ("showdepth.sl", DEPTH_SL),
+        ("tinta.sl", TINT_A_SL),
+        ("tintb.sl", TINT_B_SL),
     ] {
         std::fs::write(dir.join(file), text).unwrap();
     }
@@ -214,4 +220,13 @@ fn displacement_layers_move_the_points_as_the_chain_says() {
             );
         }
     }
+}
+
+/// A primitive variable reaches every layer with a parameter of its name.
+#[test]
+fn a_primitive_variable_reaches_every_layer_that_has_it() {
+    let world = "ShaderLayer \"surface\" \"tinta\" \"a\"\nShaderLayer \"surface\" \"tintb\" \"b\"\n\
+                 Patch \"bilinear\" \"P\" [0 1 1  1 1 1  0 0 1  1 0 1] \"varying float k\" [0.5 0.5 0.5 0.5]\n";
+    let pixels = render("layers-primvar", world);
+    assert!(pixels.iter().all(|p| *p == [0.5, 0.5, 0.0]), "{:?}", &pixels[..4]);
 }
