@@ -93,6 +93,7 @@ pub(crate) fn render_outputs(
         shutter: setup.shutter,
         loop_budget: frame.options.loop_iterations,
         nonfinite: Some(&nonfinite),
+        least_region_pixels: sheen_shade::LEAST_REGION_PIXELS,
         ..ShadingEnv::new(reporter)
     };
     let t0 = Instant::now();

@@ -61,6 +61,9 @@ pub(crate) struct Exec<'a> {
     /// Where a light shader records its `illuminate`/`solar` results.
     pub light_out: Option<&'a mut LightResult>,
     pub lit: Option<LitSurface<'a>>,
+    /// The grid's positions (planar, 3n) when the program holds no P of
+    /// its own (then P's register is where they are); `None` for a light.
+    pub grid_p: Option<&'a [f32]>,
     pub warned: &'a mut HashSet<(usize, u32)>,
     pub pc: u32,
     /// Seeds `random()`: a hash of the grid, so results do not depend on

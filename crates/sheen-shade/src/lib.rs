@@ -21,6 +21,12 @@ mod rays;
 mod regs;
 
 pub use finite::NonFiniteTally;
+
+/// What the renderer sets [`ShadingEnv::least_region_pixels`] to: half a
+/// pixel. Measured on a checkerboard floor receding to the horizon
+/// (docs/texture-filtering.md): a quarter pixel leaves the horizon
+/// sparkling, a whole pixel blurs the near checks.
+pub const LEAST_REGION_PIXELS: f32 = 0.5;
 pub use grid::{Global, Grid, PrimVarPlane};
 pub use library::{missing_implementations, needs_derivatives};
 pub use rays::{
@@ -70,6 +76,10 @@ pub struct ShadingEnv<'a> {
     /// one warning per shader at the end; `None`: warned of grid by grid.
     pub nonfinite: Option<&'a NonFiniteTally>,
     pub reporter: &'a dyn Reporter,
+    /// On a grid the camera sees, the least a one-point texture,
+    /// environment or shadow region spans on screen in any direction, in
+    /// pixels (0: regions are the grid's own; `library::texture`).
+    pub least_region_pixels: f32,
 }
 
 impl<'a> ShadingEnv<'a> {
@@ -93,6 +103,7 @@ impl<'a> ShadingEnv<'a> {
             loop_budget: 1_000_000,
             nonfinite: None,
             reporter,
+            least_region_pixels: 0.0,
         }
     }
 }
@@ -573,6 +584,7 @@ impl ShadingContext {
                 },
             }
         }
+        let on_grid = matches!(role, Role::OnGrid);
         let (lit, light_out) = match &mut role {
             Role::Light { surface_p, surface_n, out } => {
                 (Some(LitSurface { p: surface_p, n: surface_n }), Some(&mut **out))
@@ -581,6 +593,8 @@ impl ShadingContext {
         };
         self.masks.reset(n);
         let (du, dv) = self.steps[0];
+        let p_swapped = swapped.iter().any(|&(_, gg)| gg == Global::P);
+        let grid_p = (on_grid && !p_swapped).then(|| grid.plane(Global::P));
         let mut ex = Exec {
             n,
             nu: grid.nu,
@@ -603,6 +617,7 @@ impl ShadingContext {
             visiting: None,
             light_out,
             lit,
+            grid_p,
             warned: &mut self.warned,
             pc: 0,
             random_seed: grid_seed(grid),

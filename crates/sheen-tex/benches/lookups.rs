@@ -3,7 +3,9 @@
 //! tenth of a texel to 64 texels across, up to 8:1 anisotropic, at random
 //! places (the worst case: every lookup in new tiles); one-texel regions at
 //! random places; and the regions of a shading grid (16×16 neighbours, 3×1.5
-//! texels each, 2:1 anisotropic, grid after grid across the texture).
+//! texels each, 2:1 anisotropic, grid after grid across the texture); and
+//! regions 2 texels across at anisotropy 1, 4, 16 and 64 (what the
+//! anisotropic filter costs: at 16 at most 4× an isotropic lookup).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use sheen_tex::make::{texture_from_image, TextureSettings};
@@ -64,6 +66,35 @@ fn lookups(c: &mut Criterion) {
     let o = LookupOptions::default();
     for (name, set) in [("random regions", &regions), ("one texel", &texels), ("grids", &grids)] {
         group.bench_function(name, |b| {
+            let mut s = cache.sampler(tex);
+            let mut out = [0.0f32; 3];
+            b.iter(|| {
+                let mut sum = 0.0;
+                for fp in set.iter() {
+                    s.texture(fp, &o, 0, &mut out);
+                    sum += out[0];
+                }
+                sum
+            })
+        });
+    }
+    group.finish();
+    // By anisotropy: regions 2 texels across their short side and 1, 4,
+    // 16 or 64 times that along, at random places and angles.
+    let mut group = c.benchmark_group("texture lookups by anisotropy");
+    group.throughput(Throughput::Elements(COUNT as u64));
+    for ratio in [1.0f32, 4.0, 16.0, 64.0] {
+        let set: Vec<Footprint> = (0..COUNT)
+            .map(|k| {
+                let size = 2.0 / n as f32;
+                let angle = rand(3 * k + 1) * std::f32::consts::TAU;
+                let (c, s) = (angle.cos(), angle.sin());
+                let a = (c * size * ratio, s * size * ratio);
+                let b = (-s * size, c * size);
+                Footprint::centred((rand(3 * k), rand(3 * k + 2)), a, b)
+            })
+            .collect();
+        group.bench_function(format!("{ratio}:1"), |b| {
             let mut s = cache.sampler(tex);
             let mut out = [0.0f32; 3];
             b.iter(|| {

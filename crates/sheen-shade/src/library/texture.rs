@@ -17,6 +17,14 @@
 //! varying condition skipped are never read. The four-corner forms give
 //! the region themselves.
 //!
+//! On a grid the camera sees, a one-point region is widened to cover at
+//! least half a pixel across on screen in every direction ([`widening`],
+//! [`crate::LEAST_REGION_PIXELS`]).
+//! A plane at a grazing angle off to the side is diced into slivers far
+//! thinner than a pixel along their short side, each standing for much
+//! more of the picture than its own area; filtered over the sliver alone,
+//! the samples of a pixel alias (docs/texture-filtering.md).
+//!
 //! A map that cannot be opened gives one warning and the "fill" value (0
 //! unless the call passes one), an unshadowed 0, or the normal unchanged.
 
@@ -25,7 +33,7 @@ use crate::exec::Exec;
 use crate::regs::{set_matrix, RegFile, F};
 use sheen_diag::Diagnostic;
 use sheen_math::{Matrix, Vec3};
-use sheen_rsl::ir::Reg;
+use sheen_rsl::ir::{GlobalVar, Reg};
 use sheen_rsl::{ParamValue, ValueType};
 use sheen_tex::{Filter, Footprint, LookupOptions, Opened, Report, Sampler, TextureCache, TextureKind};
 use std::sync::Arc;
@@ -154,6 +162,127 @@ pub(super) fn triple_steps(ex: &Exec, rf: &RegFile, r: Reg, i: usize) -> (Vec3, 
     (t.at(i), Vec3::new(x.0, y.0, z.0), Vec3::new(x.1, y.1, z.1))
 }
 
+/// Where a grid's positions are, for the screen's view of its regions.
+#[derive(Clone, Copy)]
+enum Positions<'a> {
+    /// The program's P register (it may have moved them).
+    Reg(Reg),
+    /// The grid's own plane (the program has no P).
+    Plane(&'a [f32]),
+}
+
+/// What a one-point lookup needs to widen its region to the screen:
+/// camera → raster and the grid's positions. `None` for ray hits and
+/// lights, whose regions are not seen through pixels.
+struct Screen<'a> {
+    to_raster: Matrix,
+    least: f32,
+    positions: Positions<'a>,
+}
+
+fn screen<'a>(ex: &Exec<'a>) -> Option<Screen<'a>> {
+    let least = ex.env.least_region_pixels;
+    if ex.ray.kind.is_some() || ex.lit.is_some() || !(least > 0.0) {
+        return None;
+    }
+    let positions = match ex.program.code.globals.iter().find(|(g, _)| *g == GlobalVar::P) {
+        Some(&(_, r)) => Positions::Reg(r),
+        None => Positions::Plane(ex.grid_p?),
+    };
+    let env = ex.env;
+    Some(Screen { to_raster: env.camera_to_screen * env.screen_to_ndc * env.ndc_to_raster, least, positions })
+}
+
+impl Screen<'_> {
+    /// The widening of point i's region ([`widening`]), `None` when it
+    /// already spans enough of the screen.
+    fn widening(&self, ex: &Exec, rf: &RegFile, i: usize) -> Option<[(f32, f32); 2]> {
+        let (p, pu, pv) = match self.positions {
+            Positions::Reg(r) => triple_steps(ex, rf, r, i),
+            Positions::Plane(plane) => {
+                let n = ex.n;
+                if plane.len() != 3 * n {
+                    return None;
+                }
+                let (x, y, z) = (&plane[..n], &plane[n..2 * n], &plane[2 * n..]);
+                let (sx, sy, sz) = (grid_step(ex, x, i), grid_step(ex, y, i), grid_step(ex, z, i));
+                (Vec3::new(x[i], y[i], z[i]), Vec3::new(sx.0, sy.0, sz.0), Vec3::new(sx.1, sy.1, sz.1))
+            }
+        };
+        let (eu, ev) = raster_steps(&self.to_raster, p, pu, pv)?;
+        widening(eu, ev, self.least)
+    }
+}
+
+/// The raster-space steps along u and v of a camera-space point `p` whose
+/// steps are `du`, `dv`; `None` behind the camera.
+fn raster_steps(m: &Matrix, p: Vec3, du: Vec3, dv: Vec3) -> Option<((f32, f32), (f32, f32))> {
+    let m = &m.m;
+    let row = |p: Vec3, w: f32, c: usize| p.x * m[0][c] + p.y * m[1][c] + p.z * m[2][c] + w * m[3][c];
+    let (x, y, w) = (row(p, 1.0, 0), row(p, 1.0, 1), row(p, 1.0, 3));
+    if !(w > 0.0 && w.is_finite()) {
+        return None;
+    }
+    // The derivative of (x/w, y/w).
+    let step = |d: Vec3| {
+        let (dx, dy, dw) = (row(d, 0.0, 0), row(d, 0.0, 1), row(d, 0.0, 3));
+        ((dx * w - x * dw) / (w * w), (dy * w - y * dw) / (w * w))
+    };
+    Some((step(du), step(dv)))
+}
+
+/// How to widen a region whose steps along u and v are `eu`, `ev` on
+/// screen (pixels) so that it spans at least `least` pixels across in
+/// every direction: new steps (c₀·(a, b), c₁·(a, b)) for steps a, b of
+/// any quantity (s and t, a direction, a position). The region's screen
+/// covariance (eu·euᵀ + ev·evᵀ)/12 has its eigenvalues raised to
+/// least²/12, and the new steps are the edges of that covariance's
+/// rectangle carried back through the grid's map from screen to u, v.
+/// `None` when nothing needs raising or the steps are degenerate.
+fn widening(eu: (f32, f32), ev: (f32, f32), least: f32) -> Option<[(f32, f32); 2]> {
+    let det = eu.0 * ev.1 - ev.0 * eu.1;
+    let (xx, xy, yy) = (eu.0 * eu.0 + ev.0 * ev.0, eu.0 * eu.1 + ev.0 * ev.1, eu.1 * eu.1 + ev.1 * ev.1);
+    let floor = least * least;
+    // A region with no extent on screen (a pole, a point seen edge-on)
+    // cannot be carried back.
+    if !(det.is_finite() && det.abs() > 1e-9 * (xx + yy)) {
+        return None;
+    }
+    // Eigen-decomposition of [[xx, xy], [xy, yy]] (12 × the covariance).
+    let mid = 0.5 * (xx + yy);
+    let r = (0.25 * (xx - yy) * (xx - yy) + xy * xy).sqrt();
+    let (l1, l2) = (mid + r, mid - r);
+    if l2 >= floor {
+        return None;
+    }
+    let v1 = if xy.abs() > 1e-12 * (xx + yy) {
+        let (x, y) = (l1 - yy, xy);
+        let n = (x * x + y * y).sqrt();
+        (x / n, y / n)
+    } else if xx >= yy {
+        (1.0, 0.0)
+    } else {
+        (0.0, 1.0)
+    };
+    let v2 = (-v1.1, v1.0);
+    // Screen edges e = √max(l, floor)·v, then (α, β) = E⁻¹·e.
+    let back = |l: f32, v: (f32, f32)| {
+        let k = l.max(floor).sqrt();
+        let (x, y) = (k * v.0, k * v.1);
+        ((ev.1 * x - ev.0 * y) / det, (eu.0 * y - eu.1 * x) / det)
+    };
+    Some([back(l1, v1), back(l2, v2)])
+}
+
+/// Steps a, b combined as `widening` says.
+fn widened<T: Copy + std::ops::Mul<f32, Output = T> + std::ops::Add<Output = T>>(
+    c: [(f32, f32); 2],
+    a: T,
+    b: T,
+) -> (T, T) {
+    (a * c[0].0 + b * c[0].1, a * c[1].0 + b * c[1].1)
+}
+
 /// The four corners of the micropolygon centred on a point.
 fn corners(p: Vec3, du: Vec3, dv: Vec3) -> [Vec3; 4] {
     let (a, b) = (0.5 * du, 0.5 * dv);
@@ -271,6 +400,7 @@ fn texture(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
                 return;
             }
         };
+        let screen = screen(ex);
         for_each_point(ex, rf, args, &mut d, lanes, "texture", fill, |ex, sampler, i, out| {
             let fp = if coords.len() == 8 {
                 let c = |k: usize| (rf.float(coords[2 * k]).at(i), rf.float(coords[2 * k + 1]).at(i));
@@ -279,7 +409,12 @@ fn texture(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
                 let (s, t) = (&rf.f[st[0] as usize], &rf.f[st[1] as usize]);
                 let (su, sv) = grid_step(ex, s, i);
                 let (tu, tv) = grid_step(ex, t, i);
-                Footprint::centred((F::new(s).at(i), F::new(t).at(i)), (su, tu), (sv, tv))
+                let (mut a, mut b) = ((su, tu), (sv, tv));
+                if let Some(c) = screen.as_ref().and_then(|sc| sc.widening(ex, rf, i)) {
+                    let (s, t) = (widened(c, a.0, b.0), widened(c, a.1, b.1));
+                    (a, b) = ((s.0, t.0), (s.1, t.1));
+                }
+                Footprint::centred((F::new(s).at(i), F::new(t).at(i)), a, b)
             };
             sampler.texture(&fp, &call.params.at(i, f), first_channel(rf, args, i), out);
         });
@@ -308,6 +443,7 @@ fn environment(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) 
         let fill = call.params.fill.unwrap_or(0.0);
         let coords = call.coords;
         if coords.len() == 1 || coords.len() == 4 {
+            let screen = screen(ex);
             for_each_point(ex, rf, args, &mut d, lanes, "environment", fill, |ex, sampler, i, out| {
                 let kind = sampler.map().meta.kind;
                 if !matches!(kind, TextureKind::LatLong | TextureKind::CubeFace) {
@@ -322,7 +458,10 @@ fn environment(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) 
                 let dirs = if coords.len() == 4 {
                     [0, 1, 2, 3].map(|k| rf.triple(coords[k]).at(i))
                 } else {
-                    let (p, du, dv) = triple_steps(ex, rf, coords[0], i);
+                    let (p, mut du, mut dv) = triple_steps(ex, rf, coords[0], i);
+                    if let Some(c) = screen.as_ref().and_then(|sc| sc.widening(ex, rf, i)) {
+                        (du, dv) = widened(c, du, dv);
+                    }
                     corners(p, du, dv)
                 };
                 sampler.environment(&dirs, &call.params.at(i, f), first_channel(rf, args, i), out);
@@ -358,6 +497,7 @@ fn shadow(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
         let coords = call.coords;
         if coords.len() == 1 || coords.len() == 4 {
             let seed = ex.random_seed;
+            let screen = screen(ex);
             for_each_point(ex, rf, args, &mut d, lanes, "shadow", 0.0, |ex, sampler, i, out| {
                 let meta = &sampler.map().meta;
                 if meta.world_to_ndc.is_none() || meta.world_to_camera.is_none() {
@@ -371,7 +511,10 @@ fn shadow(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
                 let pts = if coords.len() == 4 {
                     [0, 1, 2, 3].map(|k| rf.triple(coords[k]).at(i))
                 } else {
-                    let (p, du, dv) = triple_steps(ex, rf, coords[0], i);
+                    let (p, mut du, mut dv) = triple_steps(ex, rf, coords[0], i);
+                    if let Some(c) = screen.as_ref().and_then(|sc| sc.widening(ex, rf, i)) {
+                        (du, dv) = widened(c, du, dv);
+                    }
                     corners(p, du, dv)
                 };
                 let world = pts.map(|p| to_world.transform_point(p));
@@ -495,5 +638,32 @@ fn textureinfo(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) 
     };
     if let Some(dst) = dst {
         rf.f[dst as usize].fill(ok as u8 as f32);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sliver_is_widened_across_and_a_pixel_is_left_alone() {
+        assert_eq!(widening((1.0, 0.0), (0.0, 1.0), 0.5), None);
+        assert_eq!(widening((0.6, 0.1), (-0.2, 0.7), 0.5), None);
+        // One pixel along x, a fiftieth of one along y (slanted).
+        let (eu, ev) = ((1.0, 0.0), (1.0, 0.02));
+        let c = widening(eu, ev, 0.5).expect("a sliver is widened");
+        // The new steps on screen: their covariance spans at least half a
+        // pixel every way and keeps the long side.
+        let e = c.map(|(a, b)| (a * eu.0 + b * ev.0, a * eu.1 + b * ev.1));
+        let (xx, xy, yy) = (
+            e[0].0 * e[0].0 + e[1].0 * e[1].0,
+            e[0].0 * e[0].1 + e[1].0 * e[1].1,
+            e[0].1 * e[0].1 + e[1].1 * e[1].1,
+        );
+        let r = (0.25 * (xx - yy) * (xx - yy) + xy * xy).sqrt();
+        let (l1, l2) = (0.5 * (xx + yy) + r, 0.5 * (xx + yy) - r);
+        assert!((l2 - 0.25).abs() < 1e-4, "{l2}");
+        let before = eu.0 * eu.0 + ev.0 * ev.0 + eu.1 * eu.1 + ev.1 * ev.1;
+        assert!((l1 - before).abs() < 1e-3 * before, "{l1} {before}");
     }
 }
