@@ -461,3 +461,122 @@ warning: `MakeBump` is obsolete and not supported; `bump()` reads a texture made
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The checkerboard's integral along s: ∫₀ˣ q, q(x) = +1 where ⌊x⌋ is
+/// even, −1 where it is odd (a triangle wave).
+fn square_wave_integral(x: f64) -> f64 {
+    let n = x.floor();
+    let f = x - n;
+    if n.rem_euclid(2.0) == 0.0 {
+        f
+    } else {
+        1.0 - f
+    }
+}
+
+/// The classic floor (issue 20): a 4096² map of 256×256 checks on the
+/// plane y = −1 from z = 2 to 102 and x = −50 to 50 (s along x, t along
+/// z), seen by a camera 1 above it (fov 50, 256×192 pixels, 4×4 samples,
+/// box filter, `texture()` with its defaults), against the truth: each
+/// pixel's box average of the board. On the plane, x_screen = X/(Z·tan
+/// 25°) and y_screen = −1/(Z·tan 25°): a pixel's row of screen at fixed y
+/// is a segment of fixed t along s, whose mean is closed form, and the
+/// sign of the t factor changes at known rows, between which the mean
+/// over y is taken at 16 points (docs/texture-filtering.md).
+#[test]
+fn a_checkerboard_floor_is_sharp_near_and_grey_at_the_horizon() {
+    let dir = scratch("floor");
+    let (n, checks) = (4096u32, 256u32);
+    let k = n / checks;
+    write_png(&dir.join("c.png"), n, n, 1, |x, y, _| if (x / k + y / k) % 2 == 1 { 255 } else { 0 });
+    std::fs::write(
+        dir.join("show.sl"),
+        "surface show(string map = \"\") { Ci = color texture(map); Oi = 1; }\n",
+    )
+    .unwrap();
+    render(
+        &dir,
+        "Option \"searchpath\" \"shader\" [\".:@\"]
+MakeTexture \"c.png\" \"c.tx\" \"periodic\" \"periodic\" \"box\" 1 1
+Format 256 192 1
+PixelSamples 4 4
+PixelFilter \"box\" 1 1
+Quantize \"rgba\" 0 0 0 0
+Display \"floor.tif\" \"file\" \"rgb\"
+Projection \"perspective\" \"fov\" [50]
+WorldBegin
+Surface \"show\" \"map\" [\"c.tx\"]
+Polygon \"P\" [-50 -1 2  50 -1 2  50 -1 102  -50 -1 102] \"st\" [0 0  1 0  1 1  0 1]
+WorldEnd
+",
+    );
+    let img = floats(&dir, "floor.tif");
+    let (w, h) = (256usize, 192usize);
+    let tan = 25f64.to_radians().tan();
+    let aspect = w as f64 / h as f64;
+    let c = checks as f64;
+    let (mut near, mut middle, mut horizon) = (vec![], vec![], vec![]);
+    for py in 0..h {
+        // Screen y from the pixel's top to its bottom (y0 > y1).
+        let y0 = 1.0 - py as f64 * 2.0 / h as f64;
+        let y1 = y0 - 2.0 / h as f64;
+        if y0 >= 0.0 {
+            continue;
+        }
+        let (z_near, z_far) = (-1.0 / (y1 * tan), -1.0 / (y0 * tan));
+        if z_far > 102.0 || z_near < 2.0 {
+            continue;
+        }
+        // The rows where t crosses a check boundary, in order of y.
+        let t_of = |z: f64| c * (z - 2.0) / 100.0;
+        let mut edges = vec![y1];
+        let first = t_of(z_near).floor() as i64 + 1;
+        let last = t_of(z_far).ceil() as i64 - 1;
+        for m in first..=last {
+            edges.push(-1.0 / ((2.0 + m as f64 * 100.0 / c) * tan));
+        }
+        edges.push(y0);
+        for px in 0..w {
+            let x0 = -aspect + px as f64 * 2.0 * aspect / w as f64;
+            let x1 = x0 + 2.0 * aspect / w as f64;
+            if -x0 / y0 < -50.0 || -x1 / y0 > 50.0 {
+                continue;
+            }
+            let mut sum = 0.0;
+            for e in edges.windows(2) {
+                let (a, b) = (e[0], e[1]);
+                for j in 0..16 {
+                    let y = a + (j as f64 + 0.5) / 16.0 * (b - a);
+                    let z = -1.0 / (y * tan);
+                    let (s0, s1) = (c * (-x0 / y + 50.0) / 100.0, c * (-x1 / y + 50.0) / 100.0);
+                    let mean_s = (square_wave_integral(s1) - square_wave_integral(s0)) / (s1 - s0);
+                    let q_t = if t_of(z).floor().rem_euclid(2.0) == 0.0 { 1.0 } else { -1.0 };
+                    sum += q_t * mean_s * (b - a) / 16.0;
+                }
+            }
+            // Texel value 1 where ⌊s⌋ + ⌊t⌋ is odd: ½ − ½·q(s)·q(t).
+            let truth = 0.5 - 0.5 * sum / (y0 - y1);
+            // Checks a pixel along the longer side of its footprint.
+            let (yc, xc) = (0.5 * (y0 + y1), 0.5 * (x0 + x1));
+            let (dx, dy) = (2.0 * aspect / w as f64, 2.0 / h as f64);
+            let along_x = c * dx / (yc.abs() * 100.0);
+            let along_y = c * dy / (yc * yc * 100.0) * (xc * xc + 1.0 / (tan * tan)).sqrt();
+            let per_pixel = along_x.max(along_y);
+            let v = img.get(px as u32, py as u32, 0) as f64;
+            if per_pixel <= 0.25 {
+                near.push((v - truth).abs());
+            } else if (2.0..=6.0).contains(&per_pixel) {
+                middle.push((v - truth).abs());
+            } else if per_pixel >= 16.0 {
+                horizon.push((v - 0.5).abs());
+            }
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (near, middle, horizon) = (mean(&near), mean(&middle), mean(&horizon));
+    eprintln!("checkerboard floor: near error {near:.4}, middle {middle:.4}, horizon off grey {horizon:.4}");
+    assert!(near <= 0.025, "near: {near}");
+    assert!(middle <= 0.052, "middle: {middle}");
+    assert!(horizon <= 0.005, "horizon: {horizon}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
