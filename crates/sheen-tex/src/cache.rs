@@ -448,7 +448,7 @@ impl TextureCache {
         let levels = if kind == TextureKind::Shadow {
             vec![image]
         } else {
-            pyramid(image, &ResampleFilter::default(), wrap)
+            pyramid(image, &ResampleFilter::MIPMAP, wrap)
         };
         let meta = TextureMeta {
             // A cube map needs its six faces: as a picture it is one face.

@@ -16,6 +16,8 @@ use std::path::Path;
 pub struct TextureSettings {
     /// s and t.
     pub wrap: [Wrap; 2],
+    /// Resizes and makes the mip levels ([`ResampleFilter::MIPMAP`] by
+    /// default).
     pub filter: ResampleFilter,
     pub resize: Resize,
     /// Stored precision; `None` keeps the picture's.
@@ -26,7 +28,7 @@ impl Default for TextureSettings {
     fn default() -> TextureSettings {
         TextureSettings {
             wrap: [Wrap::Black; 2],
-            filter: ResampleFilter::default(),
+            filter: ResampleFilter::MIPMAP,
             resize: Resize::None,
             sample: None,
         }

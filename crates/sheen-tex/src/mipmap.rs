@@ -34,6 +34,17 @@ impl Default for ResampleFilter {
 }
 
 impl ResampleFilter {
+    /// What makes mip levels unless a filter is asked for (`sheen txmake`
+    /// without `-filter`, pictures mip-mapped when first used): the
+    /// Mitchell–Netravali cubic 2.5 texels of the level wide (five of the
+    /// level above). The box of four lets through much of what lies past
+    /// the level's Nyquist limit while blurring what lies below it; the
+    /// cubic cuts near the limit. Two texels wide it is sharpest, but
+    /// trilinear lookups then alias; 2.5 keeps the near checks of the
+    /// floor test sharper than the box does and its horizon grey
+    /// (docs/texture-filtering.md).
+    pub const MIPMAP: ResampleFilter = ResampleFilter { shape: Shape::Mitchell, swidth: 2.5, twidth: 2.5 };
+
     /// The filter a `MakeTexture` name and widths mean; an unknown name or
     /// an unusable width is an error naming what is accepted.
     pub fn parse(name: &str, swidth: f32, twidth: f32) -> Result<ResampleFilter, String> {

@@ -6,8 +6,9 @@
 //! sheen txmake -envcube PX NX PY NY PZ NZ OUT    a cube-face environment map
 //! sheen txmake -shadow IN OUT                    a shadow map from a depth map
 //! options: -mode|-smode|-tmode black|periodic|clamp   (default black)
-//!          -filter box|triangle|gaussian|catmull-rom|mitchell|sinc (box)
-//!          -filterwidth W, -sfilterwidth W, -tfilterwidth W     (1)
+//!          -filter box|triangle|gaussian|catmull-rom|mitchell|sinc
+//!                                     (mitchell 2.5 wide; a named one 1)
+//!          -filterwidth W, -sfilterwidth W, -tfilterwidth W
 //!          -resize up|down|round|none              (none)
 //!          -fov DEGREES (cube faces, 90)   -byte|-short|-float (keep)
 //! ```
@@ -38,7 +39,11 @@ pub fn run(reporter: &dyn Reporter, args: &[String]) {
 fn parse_and_make(args: &[String]) -> Result<String, String> {
     let mut kind = Kind::Texture;
     let mut wrap = [Wrap::Black; 2];
-    let (mut filter, mut swidth, mut twidth) = ("box".to_string(), 1.0f32, 1.0f32);
+    // Without -filter, ResampleFilter::MIPMAP; a filter named without
+    // widths is one texel wide.
+    let mipmap = sheen_tex::ResampleFilter::MIPMAP;
+    let (mut filter, mut swidth, mut twidth) = ("mitchell".to_string(), mipmap.swidth, mipmap.twidth);
+    let mut width_given = false;
     let mut resize = Resize::None;
     let mut sample = None;
     let mut fov = 90.0f32;
@@ -55,13 +60,25 @@ fn parse_and_make(args: &[String]) -> Result<String, String> {
             "-mode" | "-wrap" => wrap = [wrap_mode(value("a wrap mode")?)?; 2],
             "-smode" | "-swrap" => wrap[0] = wrap_mode(value("a wrap mode")?)?,
             "-tmode" | "-twrap" => wrap[1] = wrap_mode(value("a wrap mode")?)?,
-            "-filter" => filter = value("a filter name")?.to_string(),
+            "-filter" => {
+                filter = value("a filter name")?.to_string();
+                if !width_given {
+                    (swidth, twidth) = (1.0, 1.0);
+                }
+            }
             "-filterwidth" => {
                 swidth = number(value("a width")?)?;
                 twidth = swidth;
+                width_given = true;
             }
-            "-sfilterwidth" => swidth = number(value("a width")?)?,
-            "-tfilterwidth" => twidth = number(value("a width")?)?,
+            "-sfilterwidth" => {
+                swidth = number(value("a width")?)?;
+                width_given = true;
+            }
+            "-tfilterwidth" => {
+                twidth = number(value("a width")?)?;
+                width_given = true;
+            }
             "-resize" => {
                 let v = value("up, down, round or none")?;
                 resize =
