@@ -8,8 +8,8 @@
 //! same spread: sides L = √(12·λ) along the eigenvectors.
 //!
 //! Texture and environment lookups place probes evenly along the long side
-//! (one per short side's length, at most `samples`, 16 by default, which
-//! bounds the anisotropy) and read each probe bilinearly from the mip level
+//! (one per short side's length, at most `samples`, 8 by default, beyond
+//! which the short side is widened to keep the probes that far apart) and read each probe bilinearly from the mip level
 //! whose texels are as wide as the short side, blending the two nearest
 //! levels (`lerp`, on by default). A region no larger than a texel reads
 //! level 0 bilinearly, so texel centres give texels exactly. Shadow lookups
@@ -51,8 +51,8 @@ pub struct LookupOptions {
     pub filter: Filter,
     /// For channels the texture does not have.
     pub fill: f32,
-    /// Most probes (texture, environment) or depth samples (shadow); 0
-    /// takes the default, 16.
+    /// Most probes (texture, environment; 0 takes 8) or depth samples
+    /// (shadow; 0 takes 16).
     pub samples: f32,
     /// Blend the two nearest mip levels.
     pub lerp: bool,
@@ -82,6 +82,19 @@ impl LookupOptions {
             self.samples.min(256.0) as usize
         } else {
             16
+        }
+    }
+
+    /// Most probes along a texture or environment region: "samples", 8
+    /// by default. On the floor test 8 probes filter as well as 16 (the
+    /// short side widens to a sixteenth of the long one instead of an
+    /// eighth only beyond 8:1, where the region is grey anyway) at half
+    /// the cost (docs/texture-filtering.md).
+    fn probes(&self) -> usize {
+        if self.samples >= 1.0 {
+            self.samples.min(256.0) as usize
+        } else {
+            8
         }
     }
 }
@@ -271,7 +284,7 @@ impl Sampler<'_> {
         }
         let (w0, h0) = meta.levels[0];
         let a = axes(fp, o, w0 as f32, h0 as f32);
-        let most = o.samples();
+        let most = o.probes();
         let minor = a.minor.max(a.major / most as f32);
         let probes = ((a.major / minor.max(1.0)).ceil() as usize).clamp(1, most);
         let level = minor.max(1.0).log2();

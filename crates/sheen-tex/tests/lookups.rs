@@ -166,14 +166,16 @@ fn an_oblique_region_blurs_only_as_far_as_it_reaches() {
         let (across, along) = rises(long, samples);
         eprintln!(
             "region {long}×1 texels, at most {} probes: rise across {across:.2} texels, along {along:.2}",
-            if samples == 0.0 { 16.0 } else { samples }
+            if samples == 0.0 { 8.0 } else { samples }
         );
         // Along: a box `long` wide rises over 0.8·long (and bilinear
         // reconstruction adds at most a texel).
         assert!(along <= 0.8 * long + 1.0 && along >= 0.8 * long - 1.0, "along {long}: {along}");
         // Across: one texel of region, as sharp as level 0 allows (0.8),
-        // unless the probes run out: 32:1 with 16 probes reads level 1.
-        let most = if long / samples.max(16.0) > 1.0 { 1.6 } else { 0.8 };
+        // unless the probes run out: 16:1 with the default 8 probes reads
+        // level 1, 32:1 level 2.
+        let probes = if samples == 0.0 { 8.0 } else { samples };
+        let most = 0.8 * (long / probes).max(1.0);
         assert!(across <= most + 0.05, "across {long}×1 with {samples}: {across}");
     }
 }
