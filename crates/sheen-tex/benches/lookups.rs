@@ -4,8 +4,9 @@
 //! places (the worst case: every lookup in new tiles); one-texel regions at
 //! random places; and the regions of a shading grid (16×16 neighbours, 3×1.5
 //! texels each, 2:1 anisotropic, grid after grid across the texture); and
-//! regions 2 texels across at anisotropy 1, 4, 16 and 64 (what the
-//! anisotropic filter costs: at 16 at most 4× an isotropic lookup).
+//! the regions of shading grids 2 texels across at anisotropy 1, 4, 16
+//! and 64 (what the anisotropic filter costs: at 16 at most 4× an
+//! isotropic lookup).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use sheen_tex::make::{texture_from_image, TextureSettings};
@@ -79,19 +80,27 @@ fn lookups(c: &mut Criterion) {
         });
     }
     group.finish();
-    // By anisotropy: regions 2 texels across their short side and 1, 4,
-    // 16 or 64 times that along, at random places and angles.
+    // By anisotropy: the regions of shading grids (16×16 neighbours a
+    // short side apart, each grid at a random place and angle), 2 texels
+    // across their short side and 1, 4, 16 or 64 times that along: what
+    // the probes cost, the tiles and cache lines being shared by
+    // neighbours as they are when a grid is shaded.
     let mut group = c.benchmark_group("texture lookups by anisotropy");
     group.throughput(Throughput::Elements(COUNT as u64));
     for ratio in [1.0f32, 4.0, 16.0, 64.0] {
         let set: Vec<Footprint> = (0..COUNT)
             .map(|k| {
+                let (grid, i) = (k / 256, k % 256);
                 let size = 2.0 / n as f32;
-                let angle = rand(3 * k + 1) * std::f32::consts::TAU;
+                let angle = rand(3 * grid + 1) * std::f32::consts::TAU;
                 let (c, s) = (angle.cos(), angle.sin());
-                let a = (c * size * ratio, s * size * ratio);
-                let b = (-s * size, c * size);
-                Footprint::centred((rand(3 * k), rand(3 * k + 2)), a, b)
+                let long = (c * size * ratio, s * size * ratio);
+                let short = (-s * size, c * size);
+                let (u, v) = ((i % 16) as f32, (i / 16) as f32);
+                let (x, y) = (rand(3 * grid), rand(3 * grid + 2));
+                // Neighbours along u are a long side apart, along v a short one.
+                let centre = (x + u * long.0 + v * short.0, y + u * long.1 + v * short.1);
+                Footprint::centred(centre, long, short)
             })
             .collect();
         group.bench_function(format!("{ratio}:1"), |b| {

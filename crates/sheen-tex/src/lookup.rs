@@ -17,6 +17,7 @@
 //! the region (percentage-closer filtering).
 
 use crate::cache::{add, texel_index, Sampler};
+use crate::file::TileData;
 use crate::{TextureKind, Wrap};
 use sheen_math::{Matrix, Vec3};
 
@@ -362,6 +363,33 @@ impl Sampler<'_> {
         let xs = [(ws.index(x0, w), 1.0 - fx), (if fx > 0.0 { ws.index(x0 + 1, w) } else { None }, fx)];
         let ys = [(wt.index(y0, h), 1.0 - fy), (if fy > 0.0 { wt.index(y0 + 1, h) } else { None }, fy)];
         let (log2, c) = (meta.tile_log2, meta.channels);
+        // The common case: all four texels inside the level and in one
+        // tile: one memo search, one match on the stored type.
+        let mask = (1i32 << log2) - 1;
+        if x0 >= 0
+            && y0 >= 0
+            && x0 + 1 < w as i32
+            && y0 + 1 < h as i32
+            && x0 & mask != mask
+            && y0 & mask != mask
+        {
+            let (x, y) = (x0 as u32, y0 as u32);
+            let (tx, ty) = (x >> log2, y >> log2);
+            let slot = self.slot(self.key(face, level, tx, ty), face, level, tx, ty);
+            let base = texel_index(log2, x, y, c);
+            let row = (1usize << log2) * c;
+            let weights = [(1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy];
+            add_quad(
+                self.tile_in(slot),
+                [base, base + c, base + row, base + row + c],
+                weights,
+                weight,
+                c,
+                first,
+                acc,
+            );
+            return;
+        }
         let mut last = (u64::MAX, 0);
         for (y, wy) in ys {
             let Some(y) = y else { continue };
@@ -375,6 +403,38 @@ impl Sampler<'_> {
                 add(self.tile_in(slot), texel_index(log2, x, y, c), c, weight * wx * wy, first, acc);
             }
         }
+    }
+}
+
+/// `acc[k] += weight × Σ wᵢ × channel first + k` of the four texels at
+/// `at` (in stored units), for the channels the texture has.
+#[inline(always)]
+fn add_quad(
+    tile: &TileData,
+    at: [usize; 4],
+    w: [f32; 4],
+    weight: f32,
+    channels: usize,
+    first: usize,
+    acc: &mut [f32],
+) {
+    let n = acc.len().min(channels.saturating_sub(first));
+    let w = w.map(|x| x * weight);
+    macro_rules! sum {
+        ($v:expr) => {
+            for (k, a) in acc[..n].iter_mut().enumerate() {
+                let j = first + k;
+                *a += w[0] * $v[at[0] + j] as f32
+                    + w[1] * $v[at[1] + j] as f32
+                    + w[2] * $v[at[2] + j] as f32
+                    + w[3] * $v[at[3] + j] as f32;
+            }
+        };
+    }
+    match tile {
+        TileData::U8(v) => sum!(v),
+        TileData::U16(v) => sum!(v),
+        TileData::F32(v) => sum!(v),
     }
 }
 
