@@ -16,6 +16,9 @@ pub const STANDARD_HEADERS: &[(&str, &str)] = &[
     ("rayserver.h", include_str!("../../../shaders/rayserver.h")),
     ("raysphere.h", include_str!("../../../shaders/raysphere.h")),
     ("reflections.h", include_str!("../../../shaders/reflections.h")),
+    ("rmannotes.h", include_str!("../../../shaders/rmannotes.h")),
+    // RManNotes was distributed as a .sl file to be included.
+    ("rmannotes.sl", include_str!("../../../shaders/rmannotes.h")),
 ];
 
 /// The text of the standard header called `name`, if there is one.

@@ -145,7 +145,7 @@ impl Scene<'_> {
         match world.or_else(|| self.outer_handles.get(&handle)).copied() {
             Some(index) => self.set_light(index, on),
             None if self.failed_handles.contains(&handle) => {}
-            None => self.error(format!("there is no light with handle `{handle}`"), at.arg(0)),
+            None => self.unknown_handle("light", &handle, at.arg(0)),
         }
     }
 

@@ -371,7 +371,12 @@ impl Scene<'_> {
         let tags = tags
             .into_iter()
             .filter_map(|t| match t {
-                Ok(tag) => Some(tag),
+                Ok((tag, warning)) => {
+                    if let Some(message) = warning {
+                        self.warn(message, at.arg(3));
+                    }
+                    tag
+                }
                 Err((arg, message)) => {
                     self.error(message, at.arg(arg));
                     None
@@ -706,7 +711,7 @@ fn curve_segments(n: u64, cubic: bool, periodic: bool, step: u32) -> u64 {
 /// counts of all of them must agree with `nargs` (else the mesh is
 /// dropped); a tag whose own arguments are wrong, or that Sheen does not
 /// know, is dropped alone.
-fn subdivision_tags(m: &SubdivisionArgs, faces: usize, points: u64) -> Checked<Vec<Checked<SubdivisionTag>>> {
+fn subdivision_tags(m: &SubdivisionArgs, faces: usize, points: u64) -> Checked<Vec<Checked<CheckedTag>>> {
     const R: &str = "SubdivisionMesh";
     if m.nargs.len() != 2 * m.tags.len() {
         return Err((
@@ -754,20 +759,46 @@ fn subdivision_tags(m: &SubdivisionArgs, faces: usize, points: u64) -> Checked<V
     Ok(tags)
 }
 
+/// A tag as checked: kept or dropped (None), with the warning that says
+/// so when the tag was read leniently.
+type CheckedTag = (Option<SubdivisionTag>, Option<String>);
+
+/// PRMan's tags beyond RI 3.2 that Sheen does not apply: dropped with a
+/// warning (a tag of no renderer stays an error).
+const PRMAN_TAGS: &[&str] = &[
+    "smoothtriangles",
+    "facevaryingpropagatecorners",
+    "creasemethod",
+    "vertexedit",
+    "edgeedit",
+    "faceedit",
+    "stitch",
+];
+
 /// One tag's arguments against what its name needs: the faces and
-/// vertices it names must be the mesh's.
-fn check_tag(tag: SubdivisionTag, faces: usize, points: u64) -> Checked<SubdivisionTag> {
+/// vertices it names must be the mesh's. Floats given to `hole` or
+/// `interpolateboundary`, which take none, are dropped with a warning, as
+/// exporters written for PRMan give one.
+fn check_tag(mut tag: SubdivisionTag, faces: usize, points: u64) -> Checked<CheckedTag> {
     let (ni, nf) = (tag.ints.len(), tag.floats.len());
     let name = tag.name.as_str();
-    let needs = |needs: &str| {
-        format!("the `{name}` tag of this `SubdivisionMesh` needs {needs}, not {ni} integers and {nf} floats; ignoring it")
-    };
     let names = |(one, many): (&str, &str), i: i32, count: u64| {
         let what = if count == 1 { one } else { many };
         format!("the `{name}` tag of this `SubdivisionMesh` names {one} {i}, but the mesh has {count} {what}; ignoring it")
     };
+    let mut warning = None;
+    if matches!(name, "hole" | "interpolateboundary") && nf != 0 && (name == "hole" || ni <= 1) {
+        warning = Some(format!(
+            "the `{name}` tag of this `SubdivisionMesh` takes no floats; ignoring its {nf} float{}",
+            if nf == 1 { "" } else { "s" }
+        ));
+        tag.floats.clear();
+    }
+    let nf = tag.floats.len();
+    let needs = |needs: &str| {
+        format!("the `{name}` tag of this `SubdivisionMesh` needs {needs}, not {ni} integers and {nf} floats; ignoring it")
+    };
     let problem = match name {
-        "hole" if nf != 0 => Some(needs("face indices and no floats")),
         "hole" => tag
             .ints
             .iter()
@@ -785,11 +816,14 @@ fn check_tag(tag: SubdivisionTag, faces: usize, points: u64) -> Checked<Subdivis
         "interpolateboundary" if ni > 1 || nf != 0 => Some(needs("at most 1 integer and no floats")),
         "facevaryinginterpolateboundary" if ni != 1 || nf != 0 => Some(needs("1 integer and no floats")),
         "interpolateboundary" | "facevaryinginterpolateboundary" => None,
+        other if PRMAN_TAGS.contains(&other) => {
+            return Ok((None, Some(format!("PRMan's subdivision tag `{other}` is not supported; ignoring it"))))
+        }
         other => return Err((3, format!("unknown subdivision tag `{other}`; ignoring it"))),
     };
     match problem {
         Some(message) => Err((3, message)),
-        None => Ok(tag),
+        None => Ok((Some(tag), warning)),
     }
 }
 

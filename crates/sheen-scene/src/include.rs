@@ -148,7 +148,7 @@ impl Scene<'_> {
             .and_then(|w| w.objects.get(handle))
             .or_else(|| self.outer_objects.get(handle));
         let Some(body) = found.cloned() else {
-            self.error(format!("there is no object with handle `{handle}`"), at.arg(0));
+            self.unknown_handle("object", handle, at.arg(0));
             return;
         };
         // The primitives of the outermost copy are marked as such (a copy
@@ -184,7 +184,7 @@ impl Scene<'_> {
     /// directory; that file's directory is searched last in any case. Not
     /// found is reported at `at`: an error in a render, a warning in a
     /// check.
-    pub(crate) fn find_file(&self, kind: &str, name: &str, at: Span) -> Option<PathBuf> {
+    pub(crate) fn find_file(&mut self, kind: &str, name: &str, at: Span) -> Option<PathBuf> {
         let searched = match self.search(kind, name, at) {
             Ok(found) => return Some(found),
             Err(dirs) if dirs.is_empty() => String::new(),
@@ -196,6 +196,9 @@ impl Scene<'_> {
         self.reporter.report(
             Diagnostic::new(self.missing(), format!("there is no {kind} file `{name}`{searched}")).at(at),
         );
+        if self.checking && kind == "archive" && self.handles_elsewhere.is_none() {
+            self.handles_elsewhere = Some(format!("the archive `{name}`, not found, may declare it"));
+        }
         None
     }
 

@@ -161,6 +161,10 @@ pub struct Scene<'a> {
     /// Handles of lights whose shader failed (reported): `Illuminate` on
     /// them says nothing more.
     pub(crate) failed_handles: HashSet<String>,
+    /// In a check, why handles not declared here may be declared elsewhere
+    /// (the file is a fragment, or an archive could not be found): unknown
+    /// light and object handles are then warnings with this note.
+    pub(crate) handles_elsewhere: Option<String>,
     pub(crate) motion: Option<Motion>,
     /// Open `IfBegin` blocks, innermost last.
     pub(crate) branches: Vec<Branch>,
@@ -216,6 +220,7 @@ impl<'a> Scene<'a> {
             outer_archives: HashMap::new(),
             defining: None,
             failed_handles: HashSet::new(),
+            handles_elsewhere: None,
             motion: None,
             branches: Vec::new(),
             programs: HashMap::new(),
@@ -232,6 +237,28 @@ impl<'a> Scene<'a> {
     pub fn checking(mut self) -> Scene<'a> {
         self.checking = true;
         self
+    }
+
+    /// `sheen check` of a file with no world block (a fragment read by
+    /// another file): the lights and objects it names may be declared by
+    /// that file, so unknown handles are warnings.
+    pub fn fragment(mut self) -> Scene<'a> {
+        self.handles_elsewhere =
+            Some("this file has no world block: the file that reads it may declare it".to_string());
+        self
+    }
+
+    /// A light or object handle that nothing declared: an error, or in a
+    /// check of a fragment or after a missing archive a warning (it may be
+    /// declared where the check cannot see).
+    pub(crate) fn unknown_handle(&self, what: &str, handle: &str, span: Span) {
+        let message = format!("there is no {what} with handle `{handle}`");
+        match &self.handles_elsewhere {
+            Some(why) if self.checking => self
+                .reporter
+                .report(Diagnostic::warning(format!("{message}; ignoring it")).at(span).with_note(why.clone())),
+            _ => self.error(message, span),
+        }
     }
 
     /// Hands the `MakeTexture` family of requests to `resources`.
@@ -1175,6 +1202,17 @@ impl Ri for Scene<'_> {
         // Unknown requests were warned about by the reader.
         if r.known {
             self.unsupported(r.name, r.loc.request);
+        }
+        // PRMan 19's `Light "shader" "handle"` declares a light as
+        // `LightSource` does; it is left out, so `Illuminate` of its handle
+        // is as quiet as for a light whose shader was not found.
+        if r.name == "Light" {
+            let handle = match r.args.get(1) {
+                Some(sheen_rib::Arg::Str(h)) => Some(h.clone()),
+                Some(sheen_rib::Arg::Int(h)) => Some(h.to_string()),
+                _ => None,
+            };
+            self.failed_handles.extend(handle);
         }
     }
 }

@@ -211,6 +211,24 @@ surface u(string tex = \"\"; string proj = \"planar\"; matrix mx = 1) {
         "#include \"illumination.h\"
 surface u() { Ci = wrapdiffuse(normalize(N), 1, 1); }",
     ),
+    (
+        "rmannotes.h",
+        "#include \"rmannotes.h\"
+surface u() {
+    float x, y, r, th;
+    rotate2d(s, t, 0.5, 0.5, 0.5, x, y);
+    topolar2d(x, y, r, th);
+    float a = pulse(.2, .4, .05, s) + boxstep(.2, .8, t) + repeat(s, 4) + whichtile(s, 4)
+        + union(s, t) + intersection(s, t) + difference(s, t) + complement(s) + blend(s, t, .5)
+        + lerp(s, t, .5) + udn(P, 0, 1) + udn2(s, t, 0, 1) + snoise(P) + filterwidth(s) + r + th;
+    Ci = (odd(whichtile(s, 4)) || even(3)) ? a : 0;
+}",
+    ),
+    (
+        "rmannotes.sl",
+        "#include \"rmannotes.sl\"
+surface u() { Ci = pulse(.2, .4, .05, s) + pulse(.2, .4, s); }",
+    ),
 ];
 
 #[test]
@@ -405,5 +423,24 @@ surface p() {
     for (s, t, ci, oi) in out {
         near(ci, [0.0, 0.0, 0.3], 1e-6, "Displace moves P", s, t);
         near(oi, [0.0, 0.0, 1.0], 1e-5, "Displace's normal on a plane", s, t);
+    }
+}
+
+#[test]
+fn rmannotes_gives_its_tiles_fuzzy_sets_and_turns() {
+    let out = run("#include \"rmannotes.h\"
+surface p() {
+    float x, y;
+    rotate2d(s, t, radians(90), 0.5, 0.5, x, y);
+    Ci = color(pulse(0.3, 0.7, 0.1, s), repeat(s, 3) + 10 * whichtile(s, 3), union(s, t));
+    Oi = color(difference(s, t) + 10 * boxstep(0.25, 0.75, t), x, y);
+}");
+    for (s, t, ci, oi) in out {
+        let pulse = smoothstep(0.2, 0.3, s) - smoothstep(0.6, 0.7, s);
+        let tile = (s * 3.0).floor();
+        near(ci, [pulse, s * 3.0 - tile + 10.0 * tile, s + t - s * t], 1e-5, "pulse, repeat, union", s, t);
+        let boxstep = ((t - 0.25) / 0.5).clamp(0.0, 1.0);
+        // A quarter turn about (0.5, 0.5) takes (s, t) to (1 - t, s).
+        near(oi, [s - s * t + 10.0 * boxstep, 1.0 - t, s], 1e-5, "difference, boxstep, rotate2d", s, t);
     }
 }

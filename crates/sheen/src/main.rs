@@ -382,11 +382,15 @@ fn holds_rib(path: &Path) -> bool {
 /// inside a world block, with a note that says so.
 fn check_rib(map: &SourceMap, reporter: &StderrReporter, file: &Path) {
     let name = file.to_string_lossy();
+    let fragment = !has_world_block(map, &name);
     let check = |reporter: &dyn Reporter, archive: Option<sheen_diag::Span>| {
         let mut loader = FileShaderLoader::from_env();
         let mut sink = DiscardFrames;
         // Files that cannot be found are warnings here, errors in a render.
         let mut scene = Scene::new(map, reporter, &mut loader, &mut sink).checking();
+        if fragment {
+            scene = scene.fragment();
+        }
         let at = archive.map(|span| (span, [span]));
         let loc = at.as_ref().map(|(request, args)| sheen_rib::Loc { request: *request, args });
         if let Some(loc) = loc {
@@ -409,7 +413,7 @@ fn check_rib(map: &SourceMap, reporter: &StderrReporter, file: &Path) {
         .then(|| found.iter().find_map(|d| d.primary.as_ref().map(|(span, _)| span.file)))
         .flatten();
     match archive {
-        Some(file_id) if !has_world_block(map, &name) => {
+        Some(file_id) if fragment => {
             let start = sheen_diag::Span::new(file_id, 0, 0);
             reporter.report(
                 Diagnostic::note_only(

@@ -1,0 +1,312 @@
+#!/usr/bin/env python3
+"""public_ribs.py — every public RIB file, checked by Sheen as a user would
+check it, and (with --peer) the complete scenes rendered by Sheen and by
+Aqsis and compared.
+
+    scripts/public_ribs.py --mirrors DIR [--out DIR] [--sheen BIN] [--timeout S]
+                           [--peer AQSIS_PREFIX --peer-shaders DIR --python PY] [--only REGEX] [--exclude REGEX]
+
+Steps (all output under --out, default /tmp/public_ribs):
+
+1. Every `*.rib`, `*.rib.gz` and `*.ribz` at HEAD of each mirror (one bare
+   git dir per `owner+name`, its HEAD in the dir or in `repo/`) is listed;
+   copies (the same git blob) are dropped, the first in repository and path
+   order kept. The whole tree of each repository that has one is extracted
+   into `trees/<owner+name>/` (objects a mirror lacks are skipped, and a
+   RIB file whose own contents are absent is not counted), so the archives, shaders and textures a file
+   names by relative path are where it looks for them.
+2. Each unique file is checked with `sheen check NAME` from its own
+   directory, with `SHEEN_SHADERS=.` (shaders beside the scene, as on a site
+   whose shader path holds `.`; the scene's own `Option "searchpath"` is
+   honoured by Sheen as by any renderer) and a time limit. A file is
+   clean (exit 0, no warning), warnings (exit 0), errors (exit 1),
+   panic (a Rust panic or exit 101) or hang (the limit was reached).
+   `check.tsv` has one row per file: class, repository, path, the first
+   error (or warning) line.
+3. With `--peer`, each checked file that has a `WorldBegin` and a `file` or
+   `tiff` display is rendered by Sheen (`sheen render`) and by Aqsis (its
+   `.sl` files beside the scene compiled by `aqsl` first; framebuffers to
+   the null display), each in its own copy of the scene's directory, and
+   every image both wrote is compared: mean absolute RGB difference.
+   `compare.tsv` has one row per image.
+
+It needs nothing outside this repository except what its arguments name.
+"""
+import argparse
+import hashlib
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+RIB_NAME = re.compile(r'\.(rib|rib\.gz|ribz)$', re.IGNORECASE)
+
+
+def git_dir(mirror):
+    for cand in (mirror / 'repo', mirror):
+        if (cand / 'HEAD').exists() or (cand / '.git' / 'HEAD').exists():
+            return cand
+    return None
+
+
+def git(gd, *args, **kw):
+    return subprocess.run(['git', '--git-dir', str(gd)] + list(args), capture_output=True, check=True, **kw).stdout
+
+
+def list_ribs(mirrors):
+    """(repo, path, blob) for every RIB file of every mirror, copies dropped."""
+    seen = set()
+    found = []
+    for m in sorted(p for p in mirrors.iterdir() if p.is_dir()):
+        gd = git_dir(m)
+        if gd is None:
+            continue
+        try:
+            out = git(gd, 'ls-tree', '-r', '-z', 'HEAD')
+        except subprocess.CalledProcessError:
+            continue
+        for entry in out.split(b'\0'):
+            if not entry:
+                continue
+            meta, path = entry.split(b'\t', 1)
+            mode, kind, blob = meta.split()
+            path = path.decode('utf-8', 'replace')
+            # Symbolic links (mode 120000) are not files of their own.
+            if kind != b'blob' or mode == b'120000' or not RIB_NAME.search(path):
+                continue
+            if blob in seen:
+                continue
+            seen.add(blob)
+            found.append((m.name, path, blob.decode()))
+    return found
+
+
+def extract(mirrors, repo, trees):
+    """The tree at HEAD of `repo` under trees/<repo>. Objects a mirror lacks
+    (its largest files may be absent) are skipped; returns how many."""
+    dest = trees / repo
+    if (dest / '.extracted').exists():
+        return 0
+    shutil.rmtree(dest, ignore_errors=True)
+    dest.mkdir(parents=True)
+    gd = git_dir(mirrors / repo)
+    entries = []
+    for entry in git(gd, 'ls-tree', '-r', '-z', 'HEAD').split(b'\0'):
+        if entry:
+            meta, path = entry.split(b'\t', 1)
+            mode, kind, blob = meta.split()
+            if kind == b'blob':
+                entries.append((mode, blob, path.decode('utf-8', 'replace')))
+    batch = subprocess.Popen(['git', '--git-dir', str(gd), 'cat-file', '--batch'],
+                             stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+    missing = 0
+    for mode, blob, path in entries:
+        batch.stdin.write(blob + b'\n')
+        batch.stdin.flush()
+        header = batch.stdout.readline().split()
+        if len(header) < 3:  # "<id> missing"
+            missing += 1
+            continue
+        data = batch.stdout.read(int(header[2]))
+        batch.stdout.read(1)
+        target = dest / path
+        target.parent.mkdir(parents=True, exist_ok=True)
+        if mode == b'120000':
+            try:
+                os.symlink(data.decode('utf-8', 'replace'), target)
+            except OSError:
+                pass
+            continue
+        target.write_bytes(data)
+        if mode == b'100755':
+            target.chmod(0o755)
+    batch.stdin.close()
+    batch.wait()
+    (dest / '.extracted').touch()
+    return missing
+
+
+def run(cmd, cwd, env, timeout):
+    """(status, output); status 124 when the time limit was reached."""
+    try:
+        p = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, timeout=timeout)
+        out = (p.stdout + p.stderr).decode('utf-8', 'replace')
+        return p.returncode, out
+    except subprocess.TimeoutExpired as e:
+        out = ((e.stdout or b'') + (e.stderr or b'')).decode('utf-8', 'replace')
+        return 124, out
+
+
+def first_line(text, pattern):
+    for line in text.splitlines():
+        if re.search(pattern, line):
+            return line.strip()
+    return ''
+
+
+def classify(status, out, timeout):
+    panic = first_line(out, r"panicked at|^thread '.*' panicked")
+    if panic or status == 101:
+        return 'panic', panic or 'exit status 101'
+    if status == 124 or status == -9:
+        return 'hang', f'took longer than {timeout} s'
+    if status != 0:
+        return 'errors', first_line(out, r'(^|: )error') or f'exit status {status}: ' + (out.splitlines() or [''])[0]
+    warn = first_line(out, r'(^|: )warning')
+    if warn:
+        return 'warnings', warn
+    return 'clean', ''
+
+
+def check_all(args, ribs, trees):
+    env = dict(os.environ, SHEEN_SHADERS='.', RUST_BACKTRACE='0')
+    rows = []
+    for i, (repo, path, _) in enumerate(ribs):
+        f = trees / repo / path
+        status, out = run([args.sheen, 'check', f.name], f.parent, env, args.timeout)
+        cls, detail = classify(status, out, args.timeout)
+        rows.append((cls, repo, path, detail))
+        if args.verbose and cls not in ('clean', 'warnings'):
+            print(f'=== {repo}/{path} ({cls})\n{out}', file=sys.stderr)
+        if (i + 1) % 100 == 0:
+            print(f'  checked {i + 1} of {len(ribs)}', file=sys.stderr)
+    return rows
+
+
+def text_of(path):
+    data = path.read_bytes()
+    if data[:2] == b'\x1f\x8b':
+        import gzip
+        try:
+            data = gzip.decompress(data)
+        except Exception:
+            return ''
+    return data.decode('latin-1')
+
+
+def file_displays(text):
+    """Names of the images a scene's `file`/`tiff` displays write."""
+    text = re.sub(r'#[^\n]*', '', text)
+    names = []
+    for m in re.finditer(r'\bDisplay\s+"([^"]*)"\s+"([^"]*)"', text):
+        name, driver = m.group(1).lstrip('+'), m.group(2)
+        if driver in ('file', 'tiff') and name not in names:
+            names.append(name)
+    return names
+
+
+def compare_all(args, rows, trees, out):
+    peer = Path(args.peer)
+    aq_env = dict(os.environ, PATH=f'{peer}/bin:' + os.environ.get('PATH', ''),
+                  LD_LIBRARY_PATH=f'{peer}/lib:{peer}/lib/aqsis')
+    lib = [str(p) for p in sorted(Path(args.peer_shaders).iterdir()) if p.is_dir()] if args.peer_shaders else []
+    sh_env = dict(os.environ, SHEEN_SHADERS=':'.join(['.'] + lib), RUST_BACKTRACE='0')
+    runs = out / 'runs'
+    results = []
+    for cls, repo, path, _ in rows:
+        if cls in ('panic', 'hang'):
+            continue
+        src = trees / repo / path
+        text = text_of(src)
+        if 'WorldBegin' not in text:
+            continue
+        images = file_displays(text)
+        if not images:
+            continue
+        tag = f'{repo}/{path}'
+        if args.only and not re.search(args.only, tag):
+            continue
+        if args.exclude and re.search(args.exclude, tag):
+            continue
+        dirs = {}
+        for who in ('aqsis', 'sheen'):
+            d = runs / who / repo / os.path.dirname(path)
+            if not d.exists():
+                shutil.copytree(src.parent, d, symlinks=True, ignore_dangling_symlinks=True)
+            dirs[who] = d
+        # The peer needs its shaders compiled; a user would run aqsl on the
+        # sources beside the scene (failures are that shader's, not the scene's).
+        stamp = dirs['aqsis'] / '.aqsl-done'
+        if not stamp.exists():
+            for sl in dirs['aqsis'].glob('*.sl'):
+                run(['aqsl', sl.name], dirs['aqsis'], aq_env, 60)
+            stamp.touch()
+        for who in ('aqsis', 'sheen'):
+            for img in images:
+                p = dirs[who] / img
+                if p.exists():
+                    p.unlink()
+        aq_status, aq_out = run(['aqsis', '-option=Option "display" "string framebuffer" ["null_dspy.so"]',
+                                 src.name], dirs['aqsis'], aq_env, args.timeout)
+        sh_status, sh_out = run([args.sheen, 'render', src.name], dirs['sheen'], sh_env, args.timeout)
+        for img in images:
+            a, s = dirs['aqsis'] / img, dirs['sheen'] / img
+            if a.exists() and s.exists():
+                d = subprocess.run([args.python, str(Path(__file__).parent / 'imgdiff.py'), str(a), str(s)],
+                                   capture_output=True, text=True)
+                diff = d.stdout.strip() or 'unreadable'
+            else:
+                diff = f'missing (aqsis {"y" if a.exists() else "n"}, sheen {"y" if s.exists() else "n"})'
+            results.append((tag, img, aq_status, sh_status, diff))
+            print(f'{tag}\t{img}\t{aq_status}\t{sh_status}\t{diff}', file=sys.stderr)
+    return results
+
+
+def main():
+    here = Path(__file__).resolve().parent.parent
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--mirrors', required=True, type=Path)
+    ap.add_argument('--out', default=Path('/tmp/public_ribs'), type=Path)
+    ap.add_argument('--sheen', default=str(here / 'target' / 'release' / 'sheen'))
+    ap.add_argument('--timeout', default=60, type=int)
+    ap.add_argument('--peer', help='the install prefix of Aqsis 1.8 (bin/aqsis, lib/)')
+    ap.add_argument('--peer-shaders', help="a dir of shader dirs given to Sheen as the peer's library "
+                    "(Aqsis's shaders/: surface, light, …), as the peer finds its own installed shaders")
+    ap.add_argument('--python', default=sys.executable, help='a Python with numpy and tifffile (for --peer)')
+    ap.add_argument('--only', help='compare only scenes whose repo/path matches this regex')
+    ap.add_argument('--exclude', help='compare no scene whose repo/path matches this regex (e.g. scenes '
+                    'compared elsewhere with their own setup steps)')
+    ap.add_argument('-v', '--verbose', action='store_true')
+    args = ap.parse_args()
+    args.sheen = str(Path(args.sheen).resolve())
+    out = args.out.resolve()
+    trees = out / 'trees'
+    trees.mkdir(parents=True, exist_ok=True)
+
+    ribs = list_ribs(args.mirrors)
+    for repo in sorted({r for r, _, _ in ribs}):
+        extract(args.mirrors, repo, trees)
+    absent = [r for r in ribs if not (trees / r[0] / r[1]).is_file()]
+    ribs = [r for r in ribs if (trees / r[0] / r[1]).is_file()]
+    print(f'{len(ribs)} unique RIB files in {len({r for r, _, _ in ribs})} repositories '
+          f'({len(absent)} more whose contents the mirrors lack)', file=sys.stderr)
+
+    rows = check_all(args, ribs, trees)
+    with open(out / 'check.tsv', 'w') as f:
+        for r in rows:
+            f.write('\t'.join(r) + '\n')
+    counts = {c: sum(1 for r in rows if r[0] == c) for c in ('clean', 'warnings', 'errors', 'panic', 'hang')}
+    ok = counts['clean'] + counts['warnings']
+    for cls, repo, path, detail in rows:
+        if cls in ('errors', 'panic', 'hang'):
+            print(f'{cls:8} {repo}/{path}: {detail}')
+    print(f"{len(rows)} files: {counts['clean']} clean, {counts['warnings']} warnings only, "
+          f"{counts['errors']} errors, {counts['panic']} panics, {counts['hang']} hangs; "
+          f"{ok} ({100.0 * ok / max(len(rows), 1):.1f}%) with no error")
+
+    if args.peer:
+        results = compare_all(args, rows, trees, out)
+        with open(out / 'compare.tsv', 'w') as f:
+            f.write('scene\timage\taqsis_status\tsheen_status\tmean frac01 alpha\n')
+            for r in results:
+                f.write('\t'.join(str(x) for x in r) + '\n')
+        both = [r for r in results if not r[4].startswith(('missing', 'unreadable', 'size'))]
+        agree = [r for r in both if float(r[4].split()[0]) <= 0.02]
+        print(f'{len(results)} images of complete scenes; {len(both)} rendered by both, '
+              f'{len(agree)} within 0.02 mean difference')
+
+
+if __name__ == '__main__':
+    main()
