@@ -817,7 +817,10 @@ fn check_tag(mut tag: SubdivisionTag, faces: usize, points: u64) -> Checked<Chec
         "facevaryinginterpolateboundary" if ni != 1 || nf != 0 => Some(needs("1 integer and no floats")),
         "interpolateboundary" | "facevaryinginterpolateboundary" => None,
         other if PRMAN_TAGS.contains(&other) => {
-            return Ok((None, Some(format!("PRMan's subdivision tag `{other}` is not supported; ignoring it"))))
+            return Ok((
+                None,
+                Some(format!("PRMan's subdivision tag `{other}` is not supported; ignoring it")),
+            ))
         }
         other => return Err((3, format!("unknown subdivision tag `{other}`; ignoring it"))),
     };

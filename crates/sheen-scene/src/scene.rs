@@ -254,9 +254,9 @@ impl<'a> Scene<'a> {
     pub(crate) fn unknown_handle(&self, what: &str, handle: &str, span: Span) {
         let message = format!("there is no {what} with handle `{handle}`");
         match &self.handles_elsewhere {
-            Some(why) if self.checking => self
-                .reporter
-                .report(Diagnostic::warning(format!("{message}; ignoring it")).at(span).with_note(why.clone())),
+            Some(why) if self.checking => self.reporter.report(
+                Diagnostic::warning(format!("{message}; ignoring it")).at(span).with_note(why.clone()),
+            ),
             _ => self.error(message, span),
         }
     }

@@ -606,3 +606,38 @@ fn an_mpoint_variable_is_ignored_and_its_blobby_kept() {
     };
     assert!(vars.list.iter().all(|v| v.name != "Pref"));
 }
+
+/// Exporters written for PRMan give `hole` and `interpolateboundary` a
+/// float they do not take, and PRMan's own tags (`smoothtriangles`, …): the
+/// floats and those tags are dropped with a warning, the mesh and its holes
+/// kept. A tag no renderer knows stays an error.
+#[test]
+fn prman_subdivision_tags_and_stray_floats_are_warnings() {
+    let mesh = "SubdivisionMesh \"catmull-clark\" [4 4] [0 1 2 3 1 4 5 2]";
+    let p = "\"P\" [0 0 0 1 0 0 1 1 0 0 1 0 2 0 0 2 1 0]";
+    let tags = "[\"hole\" \"interpolateboundary\" \"smoothtriangles\"] [1 1 0 1 1 0] [1 1] [0 0]";
+    let (frames, diags) = run(&format!("WorldBegin\n{mesh}\n{tags}\n{p}\nWorldEnd\n"));
+    let at = "  --> t.rib:3:1
+  |
+3 | [\"hole\" \"interpolateboundary\" \"smoothtriangles\"] [1 1 0 1 1 0] [1 1] [0 0]
+  | ^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^
+
+";
+    assert_eq!(
+        diags,
+        format!(
+            "warning: the `hole` tag of this `SubdivisionMesh` takes no floats; ignoring its 1 float
+{at}warning: the `interpolateboundary` tag of this `SubdivisionMesh` takes no floats; ignoring its 1 float
+{at}warning: PRMan's subdivision tag `smoothtriangles` is not supported; ignoring it
+{at}"
+        )
+    );
+    let tags = match &frames[0].primitives[0].geometry {
+        Geometry::SubdivisionMesh { tags, .. } => tags.clone(),
+        other => panic!("{other:?}"),
+    };
+    let kept: Vec<_> = tags.iter().map(|t| (t.name.as_str(), t.ints.clone(), t.floats.len())).collect();
+    assert_eq!(kept, [("hole", vec![1], 0), ("interpolateboundary", vec![], 0)]);
+    let (_, diags) = run(&format!("WorldBegin\n{mesh}\n[\"hloe\"] [1 0] [1] []\n{p}\nWorldEnd\n"));
+    assert!(diags.starts_with("error: unknown subdivision tag `hloe`; ignoring it\n"), "{diags}");
+}

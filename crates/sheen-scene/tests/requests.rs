@@ -486,3 +486,29 @@ fn solids_render_as_a_union_with_one_warning_per_file() {
         ]
     );
 }
+
+/// PRMan 19's `Light "shader" "handle"` (its RIS lights) declares a light
+/// Sheen leaves out, with one warning; `Illuminate` of that handle then
+/// says nothing more, as for a light whose shader was not found.
+#[test]
+fn illuminate_of_a_prman_light_request_adds_no_error() {
+    let (_, diags) = run("WorldBegin\nLight \"PxrRectLight\" \"key\" \"float intensity\" [1]\nIlluminate \"key\" 1\nIlluminate \"kye\" 1\nWorldEnd\n");
+    assert_eq!(
+        diags,
+        "warning: `Light` is not supported yet; ignoring it
+  --> t.rib:2:1
+  |
+2 | Light \"PxrRectLight\" \"key\" \"float intensity\" [1]
+  | ^^^^^
+  |
+  = later `Light` requests are ignored without a warning
+
+error: there is no light with handle `kye`
+  --> t.rib:4:12
+  |
+4 | Illuminate \"kye\" 1
+  |            ^^^^^
+
+"
+    );
+}

@@ -441,3 +441,67 @@ fn a_window_display_never_writes_over_a_file_display() {
     assert!(!dir.join("bike").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A fragment (no world block) names lights and objects that the file
+/// reading it declares; so may an archive that cannot be found. `sheen
+/// check` warns about such a handle; in a complete scene that reads every
+/// archive, an unknown handle stays an error.
+#[test]
+fn check_warns_of_handles_a_fragment_or_a_missing_archive_may_declare() {
+    let dir = scratch("handles");
+    std::fs::write(dir.join("lights.rib"), "Illuminate 1 1\n").unwrap();
+    let o = sheen(&dir, &["check", "lights.rib"]);
+    assert_eq!(
+        stderr(&o),
+        "warning: there is no light with handle `1`; ignoring it
+  --> lights.rib:1:12
+  |
+1 | Illuminate 1 1
+  |            ^
+  |
+  = this file has no world block: the file that reads it may declare it
+
+0 errors, 1 warning
+"
+    );
+    assert_eq!(o.status.code(), Some(0));
+    let scene = "ReadArchive \"objects.rib\"\nWorldBegin\nObjectInstance 1\nWorldEnd\n";
+    std::fs::write(dir.join("scene.rib"), scene).unwrap();
+    let o = sheen(&dir, &["check", "scene.rib"]);
+    assert!(
+        stderr(&o).ends_with(
+            "warning: there is no object with handle `1`; ignoring it
+  --> scene.rib:3:16
+  |
+3 | ObjectInstance 1
+  |                ^
+  |
+  = the archive `objects.rib`, not found, may declare it
+
+0 errors, 2 warnings
+"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(o.status.code(), Some(0));
+    std::fs::write(
+        dir.join("typo.rib"),
+        "WorldBegin\nObjectBegin 1\nObjectEnd\nObjectInstance 2\nWorldEnd\n",
+    )
+    .unwrap();
+    let o = sheen(&dir, &["check", "typo.rib"]);
+    assert_eq!(
+        stderr(&o),
+        "error: there is no object with handle `2`
+  --> typo.rib:4:16
+  |
+4 | ObjectInstance 2
+  |                ^
+
+1 error, 0 warnings
+"
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let _ = std::fs::remove_dir_all(&dir);
+}
