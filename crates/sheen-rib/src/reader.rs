@@ -929,6 +929,18 @@ impl Reader {
 /// does not parse (reported).
 fn declaration(args: &[Arg], at: Span, reporter: &dyn Reporter) -> Option<Decl> {
     let Some(Arg::Str(text)) = args.get(1) else { return None };
+    if text.trim().is_empty() {
+        // Liquid writes `Declare "cubic" ""`: it declares nothing, and
+        // the peers pass over it.
+        let name = match args.first() {
+            Some(Arg::Str(name)) => name.as_str(),
+            _ => "",
+        };
+        reporter.report(
+            Diagnostic::warning(format!("this declaration of `{name}` gives no type; ignoring it")).at(at),
+        );
+        return None;
+    }
     match parse_declaration(text, false) {
         Ok((decl, _)) => Some(decl),
         Err(message) => {

@@ -9,6 +9,7 @@ pub const STANDARD_HEADERS: &[(&str, &str)] = &[
     ("illumination.h", include_str!("../../../shaders/illumination.h")),
     ("locillum.h", include_str!("../../../shaders/locillum.h")),
     ("material.h", include_str!("../../../shaders/material.h")),
+    ("normals.h", include_str!("../../../shaders/normals.h")),
     ("noises.h", include_str!("../../../shaders/noises.h")),
     ("patterns.h", include_str!("../../../shaders/patterns.h")),
     ("project.h", include_str!("../../../shaders/project.h")),

@@ -30,6 +30,19 @@ impl Scene<'_> {
                 // RenderMan Companion's): the same radius, in the space
                 // `"displacementbound"` has (object by default).
                 ("displacementbound", "sphere") | ("bound", "displacement") => match one_number {
+                    // A bound is a distance; peers take a negative one
+                    // without a word, Sheen takes its size and says so.
+                    Some(r) if r < 0.0 && r.is_finite() => {
+                        self.warn(
+                            format!("a displacement bound is a distance; read as {}", -r),
+                            p.value_span,
+                        );
+                        let a = self.attrs();
+                        let space =
+                            a.displacement_bound.take().map_or_else(|| "object".to_string(), |(_, s)| s);
+                        a.displacement_bound = Some((-r, space));
+                        None
+                    }
                     Some(r) if r >= 0.0 => {
                         let a = self.attrs();
                         let space =

@@ -442,7 +442,10 @@ impl Scene<'_> {
 
     pub(crate) fn make_blobby(&mut self, b: &BlobbyArgs, params: &ParamList, at: Loc) {
         let Some(slot) = self.primitive_slot("Blobby", at) else { return };
-        let g = self.checked(blobby_code(b), at).and_then(|nleaf| {
+        let g = self.checked(blobby_code(b), at).and_then(|(nleaf, miscount)| {
+            if let Some(message) = miscount {
+                self.warn(message, at.arg(0));
+            }
             let vars = self.vars("Blobby", params, ClassCounts::points(nleaf as u64))?;
             Some(Geometry::Blobby {
                 nleaf,
@@ -832,11 +835,14 @@ fn check_tag(mut tag: SubdivisionTag, faces: usize, points: u64) -> Checked<Chec
 
 /// Walks a `Blobby` program (rib.md §8.11): every operand in range and
 /// every combining operation referring to results made before it. Returns
-/// the number of leaves, which must be `nleaf`.
-fn blobby_code(b: &BlobbyArgs) -> Checked<u32> {
+/// the number of leaves, which must be `nleaf` — or, with a warning, that
+/// number without the plug-in leaves (9000), which add nothing here: Aqsis
+/// never counts the code's leaves, and exporters for it leave its plug-in
+/// leaves out of `nleaf`.
+fn blobby_code(b: &BlobbyArgs) -> Checked<(u32, Option<String>)> {
     const R: &str = "Blobby";
     let code = b.code;
-    let (mut pc, mut slots, mut leaves) = (0usize, 0usize, 0u32);
+    let (mut pc, mut slots, mut leaves, mut plugins) = (0usize, 0usize, 0u32, 0u32);
     let operand = |pc: usize, k: usize| -> Checked<i32> {
         code.get(pc + k)
             .copied()
@@ -910,6 +916,7 @@ fn blobby_code(b: &BlobbyArgs) -> Checked<u32> {
                     ));
                 }
                 leaves += 1;
+                plugins += 1;
                 2 + n as usize
             }
             0..=3 => {
@@ -936,10 +943,18 @@ fn blobby_code(b: &BlobbyArgs) -> Checked<u32> {
         slots += 1;
         pc += len;
     }
-    if b.nleaf < 0 || leaves != b.nleaf as u32 {
-        return Err((0, format!("this `{R}` says it has {} leaves, but its code makes {leaves}", b.nleaf)));
+    let nleaf = b.nleaf;
+    if plugins > 0 && nleaf >= 0 && nleaf as u32 == leaves - plugins {
+        let message = format!(
+            "this `{R}` says it has {nleaf} leaves and its code makes {leaves}: its plug-in leaves are left \
+             out of the count, as Aqsis leaves them"
+        );
+        return Ok((nleaf as u32, Some(message)));
     }
-    Ok(leaves)
+    if nleaf < 0 || leaves != nleaf as u32 {
+        return Err((0, format!("this `{R}` says it has {nleaf} leaves, but its code makes {leaves}")));
+    }
+    Ok((leaves, None))
 }
 
 /// A combining operation may only use results made before it.

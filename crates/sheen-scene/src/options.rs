@@ -112,9 +112,12 @@ impl Scene<'_> {
                     let n = limited(counts(one_number()), MAX_GRID_SIZE, &mut too_large);
                     set(&mut o.grid_size, n, "a positive integer")
                 }
+                // 0 is Aqsis's "no eye splits": a primitive that crosses
+                // the eye plane is dropped where it would be split.
                 ("limits", "eyesplits") => {
-                    let n = limited(counts(one_number()), MAX_EYE_SPLITS, &mut too_large);
-                    set(&mut o.eye_splits, n, "a positive integer")
+                    let whole = one_number().filter(|v| *v >= 0.0).map(|v| v.round() as u32);
+                    let n = limited(whole, MAX_EYE_SPLITS, &mut too_large);
+                    set(&mut o.eye_splits, n, "a whole number, 0 or more")
                 }
                 ("limits", "loopiterations") => {
                     let n = one_number().filter(|v| v.is_finite() && *v >= 1.0).map(|v| v.min(1e15) as u64);

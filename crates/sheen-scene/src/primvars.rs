@@ -150,6 +150,26 @@ fn prim_var(
     };
     let expected = items.saturating_mul(per_item);
     let given = p.values.len() as u64;
+    // PRMan's blobby examples give one `Cs` for all the leaves; Aqsis uses
+    // it for each of them.
+    let per_leaf = matches!(class, VarClass::Varying | VarClass::Vertex);
+    if request == "Blobby" && per_leaf && items > 1 && given == per_item && !strings {
+        reporter.report(
+            Diagnostic::warning(format!(
+                "{spelled} on this `{request}` needs {} ({items} × {per_item}), but {} given: the one value is used for every leaf, as Aqsis uses it",
+                count(expected, strings),
+                were(given)
+            ))
+            .at_labelled(p.value_span, count(given, strings)),
+        );
+        return Some(PrimVar {
+            name: p.name.clone(),
+            class: VarClass::Constant,
+            ty,
+            array,
+            data: param_value(&p.values),
+        });
+    }
     if given != expected {
         let why = if per_item == 1 { String::new() } else { format!(" ({items} × {per_item})") };
         reporter.report(

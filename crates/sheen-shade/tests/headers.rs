@@ -225,6 +225,11 @@ surface u() {
 }",
     ),
     (
+        "normals.h",
+        "#include \"normals.h\"
+surface u() { Ci = color(shadingnormal(N)); }",
+    ),
+    (
         "rmannotes.sl",
         "#include \"rmannotes.sl\"
 surface u() { Ci = pulse(.2, .4, .05, s) + pulse(.2, .4, s); }",
@@ -442,5 +447,16 @@ surface p() {
         let boxstep = ((t - 0.25) / 0.5).clamp(0.0, 1.0);
         // A quarter turn about (0.5, 0.5) takes (s, t) to (1 - t, s).
         near(oi, [s - s * t + 10.0 * boxstep, 1.0 - t, s], 1e-5, "difference, boxstep, rotate2d", s, t);
+    }
+}
+
+#[test]
+fn shadingnormal_is_the_unit_normal_faced_against_i() {
+    // The probe's I is 0 (no camera), so faceforward keeps the normal and
+    // shadingnormal gives it unit length.
+    let out = run("#include \"normals.h\"
+surface p() { Ci = color(shadingnormal(normal(2, 2, 1))); }");
+    for (s, t, ci, _) in out {
+        near(ci, [2.0 / 3.0, 2.0 / 3.0, 1.0 / 3.0], 1e-6, "shadingnormal", s, t);
     }
 }
