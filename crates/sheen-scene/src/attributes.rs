@@ -30,9 +30,10 @@ impl Scene<'_> {
                 // RenderMan Companion's): the same radius, in the space
                 // `"displacementbound"` has (object by default).
                 ("displacementbound", "sphere") | ("bound", "displacement") => match one_number {
-                    // A bound is a distance; peers take a negative one
-                    // without a word, Sheen takes its size and says so.
-                    Some(r) if r < 0.0 && r.is_finite() => {
+                    // A bound is a distance. Scenes of the old spelling
+                    // give negative ones, which the peers take without a
+                    // word: Sheen takes the size and says so.
+                    Some(r) if r < 0.0 && r.is_finite() && name == "bound" => {
                         self.warn(
                             format!("a displacement bound is a distance; read as {}", -r),
                             p.value_span,

@@ -641,3 +641,38 @@ fn prman_subdivision_tags_and_stray_floats_are_warnings() {
     let (_, diags) = run(&format!("WorldBegin\n{mesh}\n[\"hloe\"] [1 0] [1] []\n{p}\nWorldEnd\n"));
     assert!(diags.starts_with("error: unknown subdivision tag `hloe`; ignoring it\n"), "{diags}");
 }
+
+/// Exporters for Aqsis leave its plug-in leaves (9000) out of `nleaf`, and
+/// PRMan's blobby examples give one `Cs` for all the leaves: both are read
+/// as Aqsis reads them, with a warning. A count that is simply wrong stays
+/// an error.
+#[test]
+fn a_blobby_nleaf_without_its_plugin_leaves_and_one_cs_for_all_are_warnings() {
+    let e = "1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1";
+    let (frames, diags) = run(&format!(
+        "WorldBegin\nBlobby 2\n[1001 0 1001 16 9000 0 0 3 0 1 2]\n[{e} {e}] [\"\"]\n\"varying color Cs\" [1 0 0]\nWorldEnd\n"
+    ));
+    assert_eq!(
+        diags,
+        "warning: this `Blobby` says it has 2 leaves and its code makes 3: its plug-in leaves are left out of the count, as Aqsis leaves them
+  --> t.rib:2:8
+  |
+2 | Blobby 2
+  |        ^
+
+warning: `varying color Cs` on this `Blobby` needs 6 numbers (2 × 3), but 3 were given: the one value is used for every leaf, as Aqsis uses it
+  --> t.rib:5:20
+  |
+5 | \"varying color Cs\" [1 0 0]
+  |                    ^^^^^^^ 3 numbers
+
+"
+    );
+    assert!(matches!(frames[0].primitives[0].geometry, Geometry::Blobby { nleaf: 2, .. }));
+    let (_, diags) =
+        run(&format!("WorldBegin\nBlobby 3 [1001 0 1001 16 0 2 0 1] [{e} {e}] [\"\"]\nWorldEnd\n"));
+    assert!(
+        diags.starts_with("error: this `Blobby` says it has 3 leaves, but its code makes 2\n"),
+        "{diags}"
+    );
+}

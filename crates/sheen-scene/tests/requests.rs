@@ -512,3 +512,32 @@ error: there is no light with handle `kye`
 "
     );
 }
+
+/// What exporters write and the peers pass over: a negative displacement
+/// bound (read as its size), `eyesplits` 0 (no eye splits, as in Aqsis),
+/// and a declaration with no type (Liquid's `Declare "cubic" ""`).
+#[test]
+fn a_negative_bound_eyesplits_0_and_an_empty_declaration_are_read() {
+    let (frames, diags) = run("Option \"limits\" \"eyesplits\" [0]\nDeclare \"cubic\" \"\"\nWorldBegin\nAttribute \"bound\" \"displacement\" [-2]\nSphere 1 -1 1 360\nWorldEnd\n");
+    assert_eq!(
+        diags,
+        "warning: this declaration of `cubic` gives no type; ignoring it
+  --> t.rib:2:17
+  |
+2 | Declare \"cubic\" \"\"
+  |                 ^^
+
+warning: a displacement bound is a distance; read as 2
+  --> t.rib:4:34
+  |
+4 | Attribute \"bound\" \"displacement\" [-2]
+  |                                  ^^^^
+
+"
+    );
+    assert_eq!(frames[0].options.eye_splits, 0);
+    let (r, _) = frames[0].primitives[0].attributes.displacement_bound.clone().expect("a bound");
+    assert_eq!(r, 2.0);
+    let (_, diags) = run("Option \"limits\" \"eyesplits\" [-1]\nWorldBegin\nWorldEnd\n");
+    assert!(diags.starts_with("error: `limits` `eyesplits` needs a whole number, 0 or more\n"), "{diags}");
+}
