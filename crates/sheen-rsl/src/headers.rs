@@ -9,6 +9,7 @@ pub const STANDARD_HEADERS: &[(&str, &str)] = &[
     ("illumination.h", include_str!("../../../shaders/illumination.h")),
     ("locillum.h", include_str!("../../../shaders/locillum.h")),
     ("material.h", include_str!("../../../shaders/material.h")),
+    ("normals.h", include_str!("../../../shaders/normals.h")),
     ("noises.h", include_str!("../../../shaders/noises.h")),
     ("patterns.h", include_str!("../../../shaders/patterns.h")),
     ("project.h", include_str!("../../../shaders/project.h")),
@@ -16,6 +17,9 @@ pub const STANDARD_HEADERS: &[(&str, &str)] = &[
     ("rayserver.h", include_str!("../../../shaders/rayserver.h")),
     ("raysphere.h", include_str!("../../../shaders/raysphere.h")),
     ("reflections.h", include_str!("../../../shaders/reflections.h")),
+    ("rmannotes.h", include_str!("../../../shaders/rmannotes.h")),
+    // RManNotes was distributed as a .sl file to be included.
+    ("rmannotes.sl", include_str!("../../../shaders/rmannotes.h")),
 ];
 
 /// The text of the standard header called `name`, if there is one.

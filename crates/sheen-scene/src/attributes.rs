@@ -30,6 +30,20 @@ impl Scene<'_> {
                 // RenderMan Companion's): the same radius, in the space
                 // `"displacementbound"` has (object by default).
                 ("displacementbound", "sphere") | ("bound", "displacement") => match one_number {
+                    // A bound is a distance. Scenes of the old spelling
+                    // give negative ones, which the peers take without a
+                    // word: Sheen takes the size and says so.
+                    Some(r) if r < 0.0 && r.is_finite() && name == "bound" => {
+                        self.warn(
+                            format!("a displacement bound is a distance; read as {}", -r),
+                            p.value_span,
+                        );
+                        let a = self.attrs();
+                        let space =
+                            a.displacement_bound.take().map_or_else(|| "object".to_string(), |(_, s)| s);
+                        a.displacement_bound = Some((-r, space));
+                        None
+                    }
                     Some(r) if r >= 0.0 => {
                         let a = self.attrs();
                         let space =
@@ -145,7 +159,7 @@ impl Scene<'_> {
         match world.or_else(|| self.outer_handles.get(&handle)).copied() {
             Some(index) => self.set_light(index, on),
             None if self.failed_handles.contains(&handle) => {}
-            None => self.error(format!("there is no light with handle `{handle}`"), at.arg(0)),
+            None => self.unknown_handle("light", &handle, at.arg(0)),
         }
     }
 
