@@ -464,6 +464,7 @@ fn a_header_is_checked_without_asking_for_a_shader() {
         "error: `y` is not declared\n  --> bad.h:1:35\n  |\n1 | float twice(float x) { return 2 * y; }\n  |                                   ^\n  |\n  \
          = did you mean `E`, `I` or `N`?\n\n1 error, 0 warnings\n"
     );
+}
 
 /// A fragment (no world block) names lights and objects that the file
 /// reading it declares; so may an archive that cannot be found. `sheen
