@@ -22,10 +22,12 @@ fn walk(dir: &Path, files: &mut Vec<PathBuf>) {
     entries.sort_by_key(|e| e.file_name());
     for entry in entries {
         let name = entry.file_name();
-        if name == "target" || name == ".git" {
+        let kind = entry.file_type().unwrap();
+        // Build output (`target`, and the `target-*` folders .gitignore also
+        // leaves out) and git's own files are not the repository's text.
+        if (kind.is_dir() && name.to_string_lossy().starts_with("target")) || name == ".git" {
             continue;
         }
-        let kind = entry.file_type().unwrap();
         if kind.is_dir() {
             walk(&entry.path(), files);
         } else if kind.is_file() {
