@@ -78,6 +78,7 @@ struct Server {
 /// A document compiled: its source map, its file, what the compiler said
 /// and the names it defines and uses.
 struct Analysis {
+    uri: String,
     map: SourceMap,
     file: FileId,
     diagnostics: Vec<Diagnostic>,
@@ -172,7 +173,7 @@ impl Server {
         let diags = sheen_rsl::check_functions(&map, file, &options);
         let (ast, _) = sheen_rsl::parse(&map, file, &options);
         let symbols = Symbols::of(&ast, &map);
-        Some(Analysis { map, file, diagnostics: diags.list, symbols })
+        Some(Analysis { uri: uri.to_string(), map, file, diagnostics: diags.list, symbols })
     }
 
     /// Runs `answer` on the document and offset a position request names.
@@ -236,7 +237,7 @@ impl Server {
             _ => None,
         };
         if let Some(span) = span {
-            return location(&a.map, span)
+            return location(&a.map, a.file, &a.uri, span)
                 .map_or(Value::Null, |l| serde_json::to_value(l).unwrap_or(Value::Null));
         }
         // `#include "name"` on the line: the header it reads.
@@ -378,7 +379,7 @@ fn to_lsp(map: &SourceMap, main: FileId, main_uri: &str, d: &Diagnostic) -> (Str
         .iter()
         .filter_map(|(span, label)| {
             Some(lsp::DiagnosticRelatedInformation {
-                location: location(map, *span)?,
+                location: location(map, main, main_uri, *span)?,
                 message: label.clone(),
             })
         })
@@ -394,11 +395,22 @@ fn to_lsp(map: &SourceMap, main: FileId, main_uri: &str, d: &Diagnostic) -> (Str
     (target, diagnostic)
 }
 
-fn location(map: &SourceMap, span: Span) -> Option<lsp::Location> {
-    let file = map.get(span.file)?;
+/// Where `span` is, for the editor: in the document itself (by its URI,
+/// saved or not) or in a file on disk. Sheen's built-in headers
+/// (`@/noises.h`) are no file an editor can open.
+fn location(map: &SourceMap, main: FileId, main_uri: &str, span: Span) -> Option<lsp::Location> {
     let range = range_in(map, span.file, span)?;
-    let uri: lsp::Uri = path_to_uri(Path::new(&file.name)).parse().ok()?;
-    Some(lsp::Location { uri, range })
+    let uri = if span.file == main {
+        main_uri.to_string()
+    } else {
+        let name = map.get(span.file)?.name.clone();
+        let path = Path::new(&name);
+        if !path.is_file() {
+            return None;
+        }
+        path_to_uri(&std::path::absolute(path).ok()?)
+    };
+    Some(lsp::Location { uri: uri.parse().ok()?, range })
 }
 
 fn range_in(map: &SourceMap, file: FileId, span: Span) -> Option<lsp::Range> {
