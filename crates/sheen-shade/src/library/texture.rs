@@ -182,7 +182,7 @@ struct Screen<'a> {
 
 fn screen<'a>(ex: &Exec<'a>) -> Option<Screen<'a>> {
     let least = ex.env.least_region_pixels;
-    if ex.ray.kind.is_some() || ex.lit.is_some() || !(least > 0.0) {
+    if ex.ray.kind.is_some() || ex.lit.is_some() || least.is_nan() || least <= 0.0 {
         return None;
     }
     let positions = match ex.program.code.globals.iter().find(|(g, _)| *g == GlobalVar::P) {
