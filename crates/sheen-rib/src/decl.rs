@@ -153,7 +153,7 @@ impl fmt::Display for Decl {
 /// Parses a declaration. With `with_name` it is an inline declaration and
 /// must end in the parameter's name, which is returned; otherwise (the second
 /// argument of `Declare`) there must be nothing after the type.
-pub(crate) fn parse_declaration(text: &str, with_name: bool) -> Result<(Decl, Option<String>), String> {
+pub fn parse_declaration(text: &str, with_name: bool) -> Result<(Decl, Option<String>), String> {
     let spaced = text.replace('[', " [ ").replace(']', " ] ");
     let mut words = spaced.split_whitespace().peekable();
     let class = words.peek().and_then(|w| VarClass::from_word(w));

@@ -32,7 +32,7 @@ mod ri;
 mod suggest;
 mod writer;
 
-pub use decl::{standard_declaration, Decl, DeclSource, DeclType, Dictionary, VarClass};
+pub use decl::{parse_declaration, standard_declaration, Decl, DeclSource, DeclType, Dictionary, VarClass};
 pub use filter::ErrorFilter;
 pub use params::{Param, ParamList, Values};
 pub use reader::Reader;

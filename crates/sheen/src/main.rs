@@ -6,20 +6,17 @@
 //! problem without rendering, `sheen info` describes a shader. The exit
 //! status is 0 only when no error was reported (warnings do not count).
 
-mod display;
-mod progress;
 mod report;
-mod resources;
 mod rib_format;
 mod txmake;
 
 use clap::{Args, Parser, Subcommand};
 use report::StderrReporter;
+use sheen::{progress, resources, RenderSink};
 use sheen_diag::{Diagnostic, Reporter, SourceMap};
 use sheen_reyes::RenderSettings;
 use sheen_rsl::{CompileOptions, ShaderProgram};
 use sheen_scene::{FileShaderLoader, Frame, FrameSink, Scene, ShaderSource};
-use std::collections::HashSet;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -187,107 +184,6 @@ fn summary(r: &StderrReporter, always: bool) -> bool {
         eprintln!("{}, {}", plural(e, "error"), plural(w, "warning"));
     }
     e == 0
-}
-
-/// Renders each frame as the scene hands it over and writes its images.
-struct RenderSink<'a> {
-    reporter: &'a StderrReporter,
-    settings: &'a RenderSettings,
-    stats: bool,
-}
-
-impl FrameSink for RenderSink<'_> {
-    fn frame(&mut self, frame: Frame) {
-        let output = sheen_reyes::render(&frame, self.settings, self.reporter);
-        if self.stats {
-            eprint!("{}", progress::stats_text(&output.stats));
-        }
-        // What the frame's displays that write files write: a display
-        // that would have opened a window never writes over one of them.
-        let files: HashSet<String> = output
-            .images
-            .iter()
-            .filter(|i| !is_window(&i.display.driver))
-            .map(|i| i.display.name.clone())
-            .collect();
-        let mut written = HashSet::new();
-        for image in output.images {
-            let display = &image.display;
-            let Some(format) = display::Format::for_driver(&display.driver) else {
-                let mut d = Diagnostic::error(format!(
-                    "Sheen has no display driver `{}`; use \"file\", \"tiff\", \"png\", \"openexr\", \"zfile\" or \"shadow\"",
-                    display.driver
-                ));
-                if let Some(s) = display.source {
-                    d = d.at(s);
-                }
-                self.reporter.report(d);
-                continue;
-            };
-            let (mut name, mut format) = (display.name.clone(), format);
-            if is_window(&display.driver) {
-                match window_file(&name, &files, &written) {
-                    Some((file, file_format)) => {
-                        self.reporter.report(Diagnostic::note_only(format!(
-                            "no window can open here: the `{}` display is written to {file}",
-                            display.driver
-                        )));
-                        (name, format) = (file, file_format);
-                    }
-                    None => {
-                        self.reporter.report(Diagnostic::note_only(format!(
-                            "no window can open here: the `{}` display of {} is not written (another display \
-                             of the frame writes that file)",
-                            display.driver, display.name
-                        )));
-                        continue;
-                    }
-                }
-            }
-            written.insert(name.clone());
-            if let Err(e) = display::write(&image, format, Path::new(&name)) {
-                let mut d = Diagnostic::error(format!("cannot write the image {name}: {e}"));
-                if let Some(s) = display.source {
-                    d = d.at(s);
-                }
-                self.reporter.report(d);
-            }
-        }
-    }
-}
-
-/// Drivers that would open a window (there is none here: they write PNG).
-fn is_window(driver: &str) -> bool {
-    matches!(driver.to_ascii_lowercase().as_str(), "framebuffer" | "it")
-}
-
-/// The file a window display writes instead, and in what format: its own
-/// name in the format its extension names (TIFF, PNG or OpenEXR), or, with
-/// no such extension, the name with `.png` added; so long as no other
-/// display of the frame writes it (then the name made `.png`). `None` when
-/// the frame's file displays already write the display's own name (the
-/// window would have shown the same picture).
-fn window_file(
-    name: &str,
-    files: &HashSet<String>,
-    written: &HashSet<String>,
-) -> Option<(String, display::Format)> {
-    if files.contains(name) {
-        return None;
-    }
-    let path = Path::new(name);
-    let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
-    let named = match extension.as_deref() {
-        Some("tif" | "tiff") => Some(display::Format::Tiff),
-        Some("png") => Some(display::Format::Png),
-        Some("exr") => Some(display::Format::Exr),
-        _ => None,
-    };
-    let mut candidates: Vec<(String, display::Format)> =
-        named.map(|f| (name.to_string(), f)).into_iter().collect();
-    candidates.push((path.with_extension("png").to_string_lossy().into_owned(), display::Format::Png));
-    candidates.push((format!("{name}.png"), display::Format::Png));
-    candidates.into_iter().find(|(c, _)| !files.contains(c) && !written.contains(c))
 }
 
 /// Frames are read and checked, not rendered.
