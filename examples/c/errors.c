@@ -47,6 +47,29 @@ int main(void) {
 
     /* After the end: no context again. */
     RiWorldBegin();
+
+    /* Rendering: the scene's own messages show the call as RIB. */
+    RiBegin(RI_NULL);
+    RiFormat(8, 8, 1.0f);
+    RiDisplay("errors.tif", RI_FILE, RI_RGBA, RI_NULL);
+    RiSphere(1.0f, -1.0f, 1.0f, 360.0f, RI_NULL);
+    RiWorldBegin();
+    RiSurface("nosuchshader", RI_NULL);
+    RiAttributeEnd();
+    RiWorldEnd();
+    RiEnd();
+
+    /* RiErrorPrint prints (on standard error); RiErrorAbort prints, then
+     * ignores the rest of the context. */
+    RiErrorHandler(RiErrorPrint);
+    RiBegin("errors_abort.rib");
+    RiSurface("plastic", "shininess", &one, RI_NULL);
+    RiErrorHandler(RiErrorAbort);
+    RiSurface("plastic", "glossiness", &one, RI_NULL);
+    RiSphere(1.0f, -1.0f, 1.0f, 360.0f, RI_NULL);
+    RiEnd();
+    RiErrorHandler(mine);
+
     printf("survived with %d problems, last %d\n", count, (int)RiLastError);
     return 0;
 }

@@ -147,7 +147,10 @@ pub unsafe fn slice<'a, T>(request: &str, what: &str, p: *const T, n: i64) -> Re
     if p.is_null() {
         return Err(Problem::error(
             RIE_MISSINGDATA,
-            format!("{request}: {what} is NULL where {n} values are needed; the call is ignored"),
+            format!(
+                "{request}: {what} is NULL where {} needed; the call is ignored",
+                if n == 1 { "1 value is".to_string() } else { format!("{n} values are") }
+            ),
         ));
     }
     Ok(std::slice::from_raw_parts(p, n as usize))

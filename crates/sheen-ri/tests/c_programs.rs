@@ -1,0 +1,227 @@
+//! The C programs of `examples/c/`, built with the system C compiler (`cc`,
+//! or `$CC`) against the library cargo built for these tests, and run:
+//! the sphere renders the same bytes as its RIB does through the
+//! `sheen render` path, writes RIB that `sheen rib --format` gives back
+//! unchanged, and the mistakes of `errors.c` reach the program's handler.
+
+use sheen_diag::{CollectingReporter, Severity, SourceMap};
+use sheen_scene::{FileShaderLoader, Scene};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Where cargo put `libsheen_ri.so` and `libsheen_ri.a`: beside this test's
+/// executable (`deps/`) or one level up.
+fn library_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("the test's path");
+    let deps = exe.parent().expect("deps").to_path_buf();
+    for dir in [deps.clone(), deps.parent().expect("profile dir").to_path_buf()] {
+        if dir.join("libsheen_ri.so").exists() && dir.join("libsheen_ri.a").exists() {
+            return dir;
+        }
+    }
+    panic!("libsheen_ri.so and libsheen_ri.a are not beside {}", exe.display());
+}
+
+/// A fresh directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sheen-ri-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Compiles `examples/c/<name>.c` into `dir`, against the shared library
+/// (found at run time through the rpath) or the static one.
+fn build(name: &str, dir: &Path, shared: bool) -> PathBuf {
+    let lib = library_dir();
+    let source = root().join("examples/c").join(format!("{name}.c"));
+    let out = dir.join(if shared { name.to_string() } else { format!("{name}_static") });
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
+    let mut cmd = Command::new(cc);
+    cmd.arg(&source)
+        .arg("-std=c99")
+        .arg("-Wall")
+        .arg("-Werror")
+        .arg("-I")
+        .arg(root().join("crates/sheen-ri/include"))
+        .arg("-o")
+        .arg(&out);
+    if shared {
+        cmd.arg("-L").arg(&lib).arg("-lsheen_ri").arg(format!("-Wl,-rpath,{}", lib.display()));
+    } else {
+        cmd.arg(lib.join("libsheen_ri.a")).args(["-lm", "-lpthread", "-ldl"]);
+    }
+    let output = cmd.output().expect("running the C compiler");
+    assert!(
+        output.status.success(),
+        "building {name}.c failed:\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    out
+}
+
+fn run(program: &Path, dir: &Path, args: &[&str]) -> (String, String) {
+    let output = Command::new(program).args(args).current_dir(dir).output().expect("running the program");
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(output.status.success(), "{} failed: {stderr}", program.display());
+    (stdout, stderr)
+}
+
+/// Renders a RIB file as `sheen render` does (the same loader, scene, sink
+/// and display drivers), in `dir`; the errors it reported.
+fn render_rib(file: &Path, dir: &Path) -> Vec<String> {
+    let map = SourceMap::new();
+    let reporter = CollectingReporter::default();
+    let mut loader = FileShaderLoader::from_env();
+    let settings = sheen::progress::settings(None, true);
+    let mut sink = sheen::RenderSink { reporter: &reporter, settings: &settings, stats: false };
+    let mut textures = sheen::resources::TextureMaker;
+    let previous = std::env::current_dir().unwrap();
+    // Display names are relative to the working directory.
+    let _cwd = CwdLock::enter(dir);
+    {
+        let mut scene = Scene::new(&map, &reporter, &mut loader, &mut sink).with_resources(&mut textures);
+        assert!(sheen_rib::read_file(file, &map, &mut scene, &reporter).is_some());
+        scene.finish();
+    }
+    drop(_cwd);
+    assert_eq!(std::env::current_dir().unwrap(), previous);
+    reporter
+        .take()
+        .into_iter()
+        .filter(|d| d.severity == Severity::Error)
+        .map(|d| sheen_diag::render(&map, &d))
+        .collect()
+}
+
+/// The working directory, changed for one render at a time.
+struct CwdLock {
+    previous: PathBuf,
+    _guard: std::sync::MutexGuard<'static, ()>,
+}
+
+static CWD: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+impl CwdLock {
+    fn enter(dir: &Path) -> CwdLock {
+        let guard = CWD.lock().unwrap_or_else(|e| e.into_inner());
+        let previous = std::env::current_dir().unwrap();
+        std::env::set_current_dir(dir).unwrap();
+        CwdLock { previous, _guard: guard }
+    }
+}
+
+impl Drop for CwdLock {
+    fn drop(&mut self) {
+        let _ = std::env::set_current_dir(&self.previous);
+    }
+}
+
+/// `sheen rib --format`: the requests read back and written again.
+fn formatted(file: &Path) -> String {
+    let map = SourceMap::new();
+    let reporter = CollectingReporter::default();
+    let mut writer = sheen_rib::RibWriter::default();
+    sheen_rib::read_file(file, &map, &mut writer, &reporter).expect("the RIB file");
+    assert!(reporter.take().is_empty());
+    writer.text
+}
+
+#[test]
+fn the_c_sphere_renders_the_bytes_its_rib_renders() {
+    let dir = scratch("sphere");
+    let shared = build("sphere", &dir, true);
+    let (_, stderr) = run(&shared, &dir, &["sphere_c.tif"]);
+    assert_eq!(stderr, "", "the program reported problems");
+    let rib = root().join("examples/c/sphere.rib");
+    let errors = render_rib(&rib, &dir);
+    assert!(errors.is_empty(), "{errors:?}");
+    let from_c = std::fs::read(dir.join("sphere_c.tif")).unwrap();
+    let from_rib = std::fs::read(dir.join("sphere_rib.tif")).unwrap();
+    assert!(from_c.len() > 96 * 96 * 4, "a 96×96 RGBA image");
+    assert!(from_c == from_rib, "the C program's image differs from the RIB's");
+
+    // The `sheen` binary itself, when cargo has built it.
+    let sheen = library_dir().join("sheen");
+    if sheen.exists() {
+        let status =
+            Command::new(&sheen).arg("render").arg("-q").arg(&rib).current_dir(&dir).status().unwrap();
+        assert!(status.success());
+        assert!(std::fs::read(dir.join("sphere_rib.tif")).unwrap() == from_c);
+    }
+
+    // Linked statically, the same.
+    let fixed = build("sphere", &dir, false);
+    run(&fixed, &dir, &["sphere_static.tif"]);
+    assert!(std::fs::read(dir.join("sphere_static.tif")).unwrap() == from_c);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn ri_begin_with_a_file_name_writes_rib_that_formats_unchanged() {
+    let dir = scratch("rib");
+    let program = build("sphere", &dir, true);
+    run(&program, &dir, &["from_rib.tif", "out.rib"]);
+    let written = std::fs::read_to_string(dir.join("out.rib")).unwrap();
+    assert!(
+        written.contains("Surface \"plastic\" \"Kd\" [0.6] \"Ks\" [0.5] \"roughness\" [0.15]\n"),
+        "{written}"
+    );
+    assert!(written
+        .contains("LightSource \"distantlight\" 2 \"intensity\" [1] \"from\" [-1 1 -1] \"to\" [0 0 0]\n"));
+    assert_eq!(formatted(&dir.join("out.rib")), written);
+    // And it renders what the program renders.
+    run(&program, &dir, &["direct.tif"]);
+    let errors = render_rib(&dir.join("out.rib"), &dir);
+    assert!(errors.is_empty(), "{errors:?}");
+    assert!(
+        std::fs::read(dir.join("from_rib.tif")).unwrap() == std::fs::read(dir.join("direct.tif")).unwrap()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn mistakes_reach_the_error_handler_and_the_program_survives() {
+    let dir = scratch("errors");
+    let program = build("errors", &dir, true);
+    let (stdout, stderr) = run(&program, &dir, &[]);
+    let lines: Vec<&str> = stdout.lines().collect();
+    let expect = [
+        "problem 1: code 23 severity 2: RiSphere called before RiBegin",
+        "problem 2: code 41 severity 2: RiSurface: unknown token `shininess`",
+        "problem 3: code 46 severity 2: RiSphere: the value of `Kd` is NULL",
+        "problem 4: code 46 severity 2: RiPointsPolygons: nverts is NULL",
+        "problem 5: code 41 severity 2: RiSphere: `flaot` is not a type",
+        "problem 6: code 23 severity 2: RiWorldBegin called before RiBegin",
+        "problem 7: code 28 severity 2: error: `Sphere` outside a world block is ignored",
+        "problem 8: code 45 severity 2: error: no shader called `nosuchshader`",
+        "problem 9: code 24 severity 2: error: `AttributeEnd` without a matching `AttributeBegin`",
+        "survived with 9 problems",
+    ];
+    assert_eq!(lines.len(), expect.len(), "{stdout}");
+    for (line, want) in lines.iter().zip(expect) {
+        assert!(line.starts_with(want), "`{line}` does not start with `{want}`");
+    }
+    // RiErrorPrint and RiErrorAbort print; after the abort the sphere is
+    // not written.
+    assert!(
+        stderr.contains("unknown token `shininess`") && stderr.contains("unknown token `glossiness`"),
+        "{stderr}"
+    );
+    let aborted = std::fs::read_to_string(dir.join("errors_abort.rib")).unwrap();
+    assert!(!aborted.contains("Sphere"), "{aborted}");
+    // RiErrorIgnore said nothing, and the calls with bad parameters were
+    // still made without them.
+    let first = std::fs::read_to_string(dir.join("errors_out.rib")).unwrap();
+    assert_eq!(
+        first,
+        "Surface \"plastic\"\nSphere 1 -1 1 360\nSphere 1 -1 1 360\nErrorHandler \"ignore\"\nSurface \"plastic\"\n\
+         ErrorHandler \"print\"\n"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
