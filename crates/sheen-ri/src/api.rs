@@ -5,8 +5,16 @@
 //! builds the typed request and hands it to the current context
 //! ([`crate::state`]). The pointers are trusted to point at as many values
 //! as RI 3.2 says they hold; that is the contract of the C interface, and
-//! why these functions are `unsafe`.
-#![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
+//! why these functions are `unsafe`. The error handlers and the standard
+//! procedurals' subdivide functions are safe functions because C calls them
+//! through function pointers of safe types (`RtErrorHandler`,
+//! `RtProcSubdivFunc`); the pointers they take are trusted the same way.
+#![allow(
+    non_snake_case,
+    clippy::missing_safety_doc,
+    clippy::too_many_arguments,
+    clippy::not_unsafe_ptr_arg_deref
+)]
 
 use crate::params::{param_list, slice, strings, text, Counts, Owner};
 use crate::state::{
@@ -162,18 +170,17 @@ pub extern "C" fn RiErrorHandler(handler: Option<ErrorFn>) {
 pub extern "C" fn RiErrorIgnore(_code: i32, _severity: i32, _message: *mut c_char) {}
 
 unsafe fn print(severity: i32, message: *mut c_char) {
+    use std::io::Write;
     let m = text(message).unwrap_or_default();
     let labelled = ["error", "warning", "note"].iter().any(|w| m.starts_with(w));
-    if labelled {
-        eprintln!("{m}");
-    } else {
-        let word = match severity {
-            RIE_INFO => "note",
-            RIE_WARNING => "warning",
-            _ => "error",
-        };
-        eprintln!("{word}: {m}");
-    }
+    let word = match severity {
+        RIE_INFO => "note",
+        RIE_WARNING => "warning",
+        _ => "error",
+    };
+    // Not `eprintln!`, which panics when standard error is closed.
+    let line = if labelled { format!("{m}\n") } else { format!("{word}: {m}\n") };
+    let _ = std::io::stderr().write_all(line.as_bytes());
 }
 
 /// Prints the message on standard error.

@@ -312,8 +312,7 @@ impl Context {
         f: impl FnOnce(&mut RibWriter, Loc, &mut dyn Include),
     ) {
         let mut w = RibWriter::default();
-        let args = [nowhere(); 0];
-        f(&mut w, Loc { request: nowhere(), args: &args }, &mut NoInclude);
+        f(&mut w, Loc { request: nowhere(), args: &[] }, &mut NoInclude);
         self.send(w.text, problems);
     }
 
