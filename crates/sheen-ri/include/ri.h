@@ -305,6 +305,7 @@ RtVoid RiProcedural(RtPointer data, RtBound bound, RtProcSubdivFunc subdividefun
 RtVoid RiProcDelayedReadArchive(RtPointer data, RtFloat detail);
 RtVoid RiProcRunProgram(RtPointer data, RtFloat detail);
 RtVoid RiProcDynamicLoad(RtPointer data, RtFloat detail);
+RtVoid RiProcFree(RtPointer data);
 SHEEN_RI_LOCAL RtVoid RiGeometry(RtToken type, ...);
 RtVoid RiGeometryV(RtToken type, RtInt n, RtToken tokens[], RtPointer parms[]);
 

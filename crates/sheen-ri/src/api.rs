@@ -1593,6 +1593,17 @@ pub extern "C" fn RiProcDynamicLoad(data: *mut c_void, _detail: f32) {
     };
 }
 
+/// The free function for procedural data the program allocated with
+/// `malloc` (as the standard procedurals' data usually is).
+#[no_mangle]
+pub extern "C" fn RiProcFree(data: *mut c_void) {
+    extern "C" {
+        fn free(p: *mut c_void);
+    }
+    // SAFETY: the program passes data that `malloc` gave, or NULL.
+    unsafe { free(data) };
+}
+
 // ---------------------------------------------------------------------
 // Textures.
 

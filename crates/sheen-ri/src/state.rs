@@ -535,9 +535,14 @@ pub fn with_context<R: Default>(request: &str, f: impl FnOnce(&mut Context, &mut
         };
         // Taken out for the call so that `f` can use the rest of the state.
         let Some(mut c) = st.contexts[i].take() else { return R::default() };
-        let r = if c.stopped { R::default() } else { f(&mut c, st) };
+        // Put back even if `f` fails: the next call finds its context.
+        let r =
+            if c.stopped { Ok(R::default()) } else { catch_unwind(AssertUnwindSafe(|| f(&mut c, &mut *st))) };
         st.contexts[i] = Some(c);
-        r
+        match r {
+            Ok(r) => r,
+            Err(payload) => std::panic::resume_unwind(payload),
+        }
     })
 }
 
