@@ -613,6 +613,10 @@ SHEEN_RI_LOCAL RtVoid RiMotionBegin(RtInt n, ...) {
 }
 
 void sheen_ri_archive_record(RtToken type, const char *text);
+#if !defined(__cplusplus) && (!defined(__STDC_VERSION__) || __STDC_VERSION__ < 199901L)
+/* C89's <stdio.h> need not declare it; every C library has it. */
+int vsnprintf(char *s, size_t n, const char *format, va_list ap);
+#endif
 
 SHEEN_RI_LOCAL RtVoid RiArchiveRecord(RtToken type, char *format, ...) {
     char small[1024];
@@ -627,7 +631,7 @@ SHEEN_RI_LOCAL RtVoid RiArchiveRecord(RtToken type, char *format, ...) {
     len = vsnprintf(small, sizeof small, format, ap);
     va_end(ap);
     if (len >= (int)sizeof small) {
-        text = malloc((size_t)len + 1);
+        text = (char *)malloc((size_t)len + 1);
         if (text == NULL) return;
         va_start(ap, format);
         vsnprintf(text, (size_t)len + 1, format, ap);

@@ -175,6 +175,13 @@ fn ri_begin_with_a_file_name_writes_rib_that_formats_unchanged() {
     assert!(written
         .contains("LightSource \"distantlight\" 2 \"intensity\" [1] \"from\" [-1 1 -1] \"to\" [0 0 0]\n"));
     assert_eq!(formatted(&dir.join("out.rib")), written);
+    // And through the binary itself, when cargo has built it.
+    let sheen = library_dir().join("sheen");
+    if sheen.exists() {
+        let out = Command::new(&sheen).args(["rib", "--format"]).arg(dir.join("out.rib")).output().unwrap();
+        assert!(out.status.success());
+        assert_eq!(String::from_utf8_lossy(&out.stdout), written);
+    }
     // And it renders what the program renders.
     run(&program, &dir, &["direct.tif"]);
     let errors = render_rib(&dir.join("out.rib"), &dir);
