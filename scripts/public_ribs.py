@@ -28,7 +28,11 @@ Steps (all output under --out, default /tmp/public_ribs):
    `.sl` files beside the scene compiled by `aqsl` first; framebuffers to
    the null display), each in its own copy of the scene's directory, and
    every image both wrote is compared: mean absolute RGB difference.
-   `compare.tsv` has one row per image.
+   Both are given the repository's header directories (aqsl's -I; Sheen's
+   SHEEN_SHADERS after `.`) and the peer's own headers (`--peer-shaders`
+   include/). `compare.tsv` has one row per image, `compare_scenes.tsv`
+   one per scene (rendered by both — every image written, no error, no
+   timeout — and the largest mean difference), logs/ both renderers' output.
 
 It needs nothing outside this repository except what its arguments name.
 """
@@ -204,6 +208,10 @@ def compare_all(args, rows, trees, out):
     lib = [str(p) for p in sorted(Path(args.peer_shaders).iterdir()) if p.is_dir()] if args.peer_shaders else []
     sh_env = dict(os.environ, SHEEN_SHADERS=':'.join(['.'] + lib), RUST_BACKTRACE='0')
     runs = out / 'runs'
+    logs = out / 'logs'
+    logs.mkdir(parents=True, exist_ok=True)
+    wanted = set(open(args.scenes).read().split()) if args.scenes else None
+    header_dirs = {}
     results = []
     for cls, repo, path, _ in rows:
         if cls in ('panic', 'hang'):
@@ -220,6 +228,12 @@ def compare_all(args, rows, trees, out):
             continue
         if args.exclude and re.search(args.exclude, tag):
             continue
+        if wanted is not None and tag not in wanted:
+            continue
+        if repo not in header_dirs:
+            # Every dir of the repository holding a header, as the shader
+            # corpus gives them (the repository's own first).
+            header_dirs[repo] = sorted({str(h.parent) for h in (trees / repo).rglob('*.h')})
         dirs = {}
         for who in ('aqsis', 'sheen'):
             d = runs / who / repo / os.path.dirname(path)
@@ -230,8 +244,13 @@ def compare_all(args, rows, trees, out):
         # sources beside the scene (failures are that shader's, not the scene's).
         stamp = dirs['aqsis'] / '.aqsl-done'
         if not stamp.exists():
-            for sl in dirs['aqsis'].glob('*.sl'):
-                run(['aqsl', sl.name], dirs['aqsis'], aq_env, 60)
+            includes = ['-I' + d for d in header_dirs[repo]]
+            if args.peer_shaders:
+                includes.append('-I' + str(Path(args.peer_shaders) / 'include'))
+            # Beside the scene and in its subdirectories (`Surface
+            # "shaders/constant"`), each compiled where its source is.
+            for sl in sorted(dirs['aqsis'].glob('*.sl')) + sorted(dirs['aqsis'].glob('*/*.sl')):
+                run(['aqsl'] + includes + [sl.name], sl.parent, aq_env, 60)
             stamp.touch()
         for who in ('aqsis', 'sheen'):
             for img in images:
@@ -240,7 +259,15 @@ def compare_all(args, rows, trees, out):
                     p.unlink()
         aq_status, aq_out = run(['aqsis', '-option=Option "display" "string framebuffer" ["null_dspy.so"]',
                                  src.name], dirs['aqsis'], aq_env, args.timeout)
-        sh_status, sh_out = run([args.sheen, 'render', src.name], dirs['sheen'], sh_env, args.timeout)
+        # Sheen compiles the sources with the same headers before its own.
+        env = dict(sh_env, SHEEN_SHADERS=':'.join([sh_env['SHEEN_SHADERS']] + header_dirs[repo]))
+        sh_status, sh_out = run([args.sheen, 'render', src.name], dirs['sheen'], env, args.timeout)
+        name = tag.replace('/', '_')
+        (logs / f'{name}.aqsis.log').write_text(aq_out)
+        (logs / f'{name}.sheen.log').write_text(sh_out)
+        # Errors each reported (Aqsis prints "ERROR:" lines; its exit status is 0 regardless).
+        aq_errors = sum(1 for l in aq_out.splitlines() if re.search(r'\bERROR\b', l))
+        sh_errors = sum(1 for l in sh_out.splitlines() if re.match(r'error', l))
         for img in images:
             a, s = dirs['aqsis'] / img, dirs['sheen'] / img
             if a.exists() and s.exists():
@@ -249,8 +276,8 @@ def compare_all(args, rows, trees, out):
                 diff = d.stdout.strip() or 'unreadable'
             else:
                 diff = f'missing (aqsis {"y" if a.exists() else "n"}, sheen {"y" if s.exists() else "n"})'
-            results.append((tag, img, aq_status, sh_status, diff))
-            print(f'{tag}\t{img}\t{aq_status}\t{sh_status}\t{diff}', file=sys.stderr)
+            results.append((tag, img, aq_status, sh_status, aq_errors, sh_errors, diff))
+            print(f'{tag}\t{img}\t{aq_status}\t{sh_status}\t{aq_errors}\t{sh_errors}\t{diff}', file=sys.stderr)
     return results
 
 
@@ -268,6 +295,7 @@ def main():
     ap.add_argument('--only', help='compare only scenes whose repo/path matches this regex')
     ap.add_argument('--exclude', help='compare no scene whose repo/path matches this regex (e.g. scenes '
                     'compared elsewhere with their own setup steps)')
+    ap.add_argument('--scenes', help='a file of repo/path names: compare only those scenes')
     ap.add_argument('-v', '--verbose', action='store_true')
     args = ap.parse_args()
     args.sheen = str(Path(args.sheen).resolve())
@@ -299,13 +327,24 @@ def main():
     if args.peer:
         results = compare_all(args, rows, trees, out)
         with open(out / 'compare.tsv', 'w') as f:
-            f.write('scene\timage\taqsis_status\tsheen_status\tmean frac01 alpha\n')
+            f.write('scene\timage\taqsis_status\tsheen_status\taqsis_errors\tsheen_errors\tmean frac01 alpha\n')
             for r in results:
                 f.write('\t'.join(str(x) for x in r) + '\n')
-        both = [r for r in results if not r[4].startswith(('missing', 'unreadable', 'size'))]
-        agree = [r for r in both if float(r[4].split()[0]) <= 0.02]
-        print(f'{len(results)} images of complete scenes; {len(both)} rendered by both, '
-              f'{len(agree)} within 0.02 mean difference')
+        # A scene both rendered: both wrote every image it names, neither
+        # timed out nor reported an error.
+        scenes = {}
+        for tag, _, aq_status, sh_status, aq_errors, sh_errors, diff in results:
+            ok = aq_status == 0 and sh_status == 0 and aq_errors == 0 and sh_errors == 0 and diff[0].isdigit()
+            mean = float(diff.split()[0]) if diff[0].isdigit() else float('inf')
+            was_ok, worst = scenes.get(tag, (True, 0.0))
+            scenes[tag] = (was_ok and ok, max(worst, mean))
+        both = {t: m for t, (ok, m) in scenes.items() if ok}
+        agree = [t for t, m in both.items() if m <= 0.02]
+        with open(out / 'compare_scenes.tsv', 'w') as f:
+            for t, (ok, m) in scenes.items():
+                f.write(f'{t}\t{"both" if ok else "not both"}\t{m:.4f}\n')
+        print(f'{len(scenes)} complete scenes with file displays; {len(both)} rendered by both without an '
+              f'error; {len(agree)} within 0.02 mean difference on every image')
 
 
 if __name__ == '__main__':
