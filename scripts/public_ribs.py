@@ -295,11 +295,16 @@ def main():
     ap.add_argument('--only', help='compare only scenes whose repo/path matches this regex')
     ap.add_argument('--exclude', help='compare no scene whose repo/path matches this regex (e.g. scenes '
                     'compared elsewhere with their own setup steps)')
+    ap.add_argument('--summary-only', action='store_true', help="summarize --out's compare.tsv and logs again")
     ap.add_argument('--scenes', help='a file of repo/path names: compare only those scenes')
     ap.add_argument('-v', '--verbose', action='store_true')
     args = ap.parse_args()
     args.sheen = str(Path(args.sheen).resolve())
     out = args.out.resolve()
+    if args.summary_only:
+        rows = [l.rstrip('\n').split('\t') for l in list(open(out / 'compare.tsv'))[1:]]
+        summarize([tuple(r) for r in rows], out)
+        return
     trees = out / 'trees'
     trees.mkdir(parents=True, exist_ok=True)
 
@@ -330,21 +335,54 @@ def main():
             f.write('scene\timage\taqsis_status\tsheen_status\taqsis_errors\tsheen_errors\tmean frac01 alpha\n')
             for r in results:
                 f.write('\t'.join(str(x) for x in r) + '\n')
-        # A scene both rendered: both wrote every image it names, neither
-        # timed out nor reported an error.
-        scenes = {}
-        for tag, _, aq_status, sh_status, aq_errors, sh_errors, diff in results:
-            ok = aq_status == 0 and sh_status == 0 and aq_errors == 0 and sh_errors == 0 and diff[0].isdigit()
-            mean = float(diff.split()[0]) if diff[0].isdigit() else float('inf')
-            was_ok, worst = scenes.get(tag, (True, 0.0))
-            scenes[tag] = (was_ok and ok, max(worst, mean))
-        both = {t: m for t, (ok, m) in scenes.items() if ok}
-        agree = [t for t, m in both.items() if m <= 0.02]
-        with open(out / 'compare_scenes.tsv', 'w') as f:
-            for t, (ok, m) in scenes.items():
-                f.write(f'{t}\t{"both" if ok else "not both"}\t{m:.4f}\n')
-        print(f'{len(scenes)} complete scenes with file displays; {len(both)} rendered by both without an '
-              f'error; {len(agree)} within 0.02 mean difference on every image')
+        summarize(results, out)
+
+
+# What says a renderer lacked a shader or an archive the scene names: its
+# picture is then not the scene's, whatever the other renderer did.
+LACKS = {
+    'aqsis': r'Shader ".*" not found|could not load shader|Could not find file|Invalid texture file',
+    'sheen': r'^error: (no shader called|there is no archive file|shader .* has errors|cannot find the include)'
+             r'|cannot open the map',
+}
+
+
+def why_apart(tag, logs, trees):
+    """A first guess at why a scene both rendered differs, from the logs
+    and the scene's shaders (each one on the README's list was looked at)."""
+    name = tag.replace('/', '_')
+    aq = (logs / f'{name}.aqsis.log').read_text() if (logs / f'{name}.aqsis.log').exists() else ''
+    if re.search(r'Parse error .* while reading (\w+)', aq):
+        return 'Aqsis drops a request it cannot parse: ' + re.search(r'while reading (\w+): (.*)', aq).group(0)
+    repo, path = tag.split('/', 1)
+    shaders = ' '.join(p.read_text(errors='replace') for p in (trees / repo / path).parent.glob('*.sl'))
+    if re.search(r'\b(noise|snoise|fBm|turbulence|cellnoise)\s*\(', shaders):
+        return "noise-driven shading: the two renderers' noise functions differ point by point"
+    return 'to be looked at'
+
+
+def summarize(results, out):
+    """Per scene: rendered by both — every image written, no time-out,
+    neither renderer lacking a shader or archive — and the largest mean
+    difference of its images."""
+    logs = out / 'logs'
+    scenes = {}
+    for tag, _, aq_status, sh_status, aq_errors, sh_errors, diff in results:
+        name = tag.replace('/', '_')
+        lacks = any(re.search(LACKS[who], (logs / f'{name}.{who}.log').read_text(), re.MULTILINE)
+                    for who in ('aqsis', 'sheen') if (logs / f'{name}.{who}.log').exists())
+        ok = int(aq_status) == 0 and int(sh_status) == 0 and not lacks and diff[0].isdigit()
+        mean = float(diff.split()[0]) if diff[0].isdigit() else float('inf')
+        was_ok, worst = scenes.get(tag, (True, 0.0))
+        scenes[tag] = (was_ok and ok, max(worst, mean))
+    both = {t: m for t, (ok, m) in scenes.items() if ok}
+    agree = [t for t, m in both.items() if m <= 0.02]
+    with open(out / 'compare_scenes.tsv', 'w') as f:
+        for t, (ok, m) in scenes.items():
+            why = why_apart(t, logs, out / 'trees') if ok and m > 0.02 else ''
+            f.write(f'{t}\t{"both" if ok else "not both"}\t{m:.4f}\t{why}\n')
+    print(f'{len(scenes)} complete scenes compared; {len(both)} rendered by both (every image, no time-out, '
+          f'no shader or archive missing); {len(agree)} within 0.02 mean difference on every image')
 
 
 if __name__ == '__main__':
