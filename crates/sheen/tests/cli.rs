@@ -461,8 +461,7 @@ fn a_header_is_checked_without_asking_for_a_shader() {
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(
         stderr(&o),
-        "error: `y` is not declared\n  --> bad.h:1:35\n  |\n1 | float twice(float x) { return 2 * y; }\n  |                                   ^\n  |\n  \
-         = did you mean `E`, `I` or `N`?\n\n1 error, 0 warnings\n"
+        "error: `y` is not declared\n  --> bad.h:1:35\n  |\n1 | float twice(float x) { return 2 * y; }\n  |                                   ^\n\n1 error, 0 warnings\n"
     );
 }
 

@@ -207,6 +207,15 @@ pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
 
 /// The candidates close enough to `name` to suggest, best first.
 pub(crate) fn suggestions(name: &str, candidates: impl IntoIterator<Item = String>) -> Vec<String> {
+    // Any one-letter name is one edit from every other: only a difference
+    // of case (`p` for `P`) is a likely slip there.
+    if name.chars().count() == 1 {
+        let mut v: Vec<String> =
+            candidates.into_iter().filter(|c| c != name && c.eq_ignore_ascii_case(name)).collect();
+        v.sort();
+        v.dedup();
+        return v;
+    }
     let limit = match name.chars().count() {
         0..=2 => 1,
         3..=5 => 2,
@@ -221,4 +230,29 @@ pub(crate) fn suggestions(name: &str, candidates: impl IntoIterator<Item = Strin
     v.sort();
     v.dedup_by(|a, b| a.1 == b.1);
     v.into_iter().map(|(_, c)| c).take(3).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::suggestions;
+
+    fn names(list: &[&str]) -> Vec<String> {
+        list.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn a_one_letter_name_is_only_matched_by_its_other_case() {
+        let globals = names(&["P", "N", "I", "E", "s", "t", "Cs"]);
+        assert_eq!(suggestions("y", globals.clone()), Vec::<String>::new());
+        assert_eq!(suggestions("p", globals.clone()), ["P"]);
+        assert_eq!(suggestions("S", globals), ["s"]);
+    }
+
+    #[test]
+    fn longer_names_are_matched_by_edit_distance() {
+        let known = names(&["normalize", "noise", "Kd", "Ks", "roughness"]);
+        assert_eq!(suggestions("normalise", known.clone()), ["normalize"]);
+        assert_eq!(suggestions("Kx", known.clone()), ["Kd", "Ks"]);
+        assert_eq!(suggestions("ruffness", known), ["roughness"]);
+    }
 }
