@@ -3,8 +3,10 @@
 //! In: RIB scenes (files, `-` for standard input) and RSL shader sources.
 //! Out: images (through the display drivers), or diagnostics for people on
 //! standard error. `sheen render` renders, `sheen check` reports every
-//! problem without rendering, `sheen info` describes a shader. The exit
-//! status is 0 only when no error was reported (warnings do not count).
+//! problem without rendering, `sheen info` describes a shader, `sheen lsp`
+//! answers an editor over the Language Server Protocol (the `lsp` module).
+//! The exit status is 0 only when no error was reported (warnings do not
+//! count).
 
 mod lsp;
 mod report;
