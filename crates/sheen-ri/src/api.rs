@@ -16,7 +16,7 @@
     clippy::not_unsafe_ptr_arg_deref
 )]
 
-use crate::params::{param_list, slice, strings, text, Counts, Owner};
+use crate::params::{param_list, slice, strings, text, Owner};
 use crate::state::{
     call, set_handler, with_context, Context, ErrorFn, Problem, State, RIE_BADHANDLE, RIE_BADTOKEN,
     RIE_ERROR, RIE_INFO, RIE_LIMIT, RIE_MISSINGDATA, RIE_RANGE, RIE_UNIMPLEMENT, RIE_WARNING,
@@ -25,6 +25,7 @@ use sheen_rib::{
     BasisArg, BlobbyArgs, Decl, DeclSource, ErrorHandler, Handle, Make, NuPatchArgs, ParamList, Ri,
     SubdivisionArgs, TrimCurveArgs,
 };
+use sheen_scene::ClassCounts;
 use std::ffi::{c_char, c_void, CString};
 
 type Tokens = *const *const c_char;
@@ -119,7 +120,7 @@ unsafe fn primitive(
     c: &mut Context,
     st: &mut State,
     request: &str,
-    counts: Counts,
+    counts: ClassCounts,
     (n, tokens, parms): (i32, Tokens, Parms),
     f: impl FnOnce(&mut dyn Ri, &ParamList, sheen_rib::Loc),
 ) {
@@ -1000,9 +1001,14 @@ pub unsafe extern "C" fn RiPolygonV(nvertices: i32, n: i32, tokens: Tokens, parm
             ));
             return;
         }
-        primitive(c, st, "RiPolygon", Counts::polygon(nvertices as u64), (n, tokens, parms), |w, p, at| {
-            w.polygon(p, at)
-        });
+        primitive(
+            c,
+            st,
+            "RiPolygon",
+            ClassCounts::polygon(nvertices as u64),
+            (n, tokens, parms),
+            |w, p, at| w.polygon(p, at),
+        );
     });
 }
 
@@ -1018,7 +1024,7 @@ pub unsafe extern "C" fn RiGeneralPolygonV(
     with_context(R, |c, st| {
         let nv = get!(st, slice(R, "nverts", nverts, nloops as i64)).to_vec();
         get!(st, counts_ok(R, "nverts", &nv));
-        primitive(c, st, R, Counts::polygon(sum(&nv)), (n, tokens, parms), |w, p, at| {
+        primitive(c, st, R, ClassCounts::polygon(sum(&nv)), (n, tokens, parms), |w, p, at| {
             w.general_polygon(&nv, p, at)
         });
     });
@@ -1038,7 +1044,7 @@ pub unsafe extern "C" fn RiPointsPolygonsV(
         let nv = get!(st, slice(R, "nverts", nverts, npolys as i64)).to_vec();
         get!(st, counts_ok(R, "nverts", &nv));
         let v = get!(st, slice(R, "verts", verts, sum(&nv) as i64)).to_vec();
-        let counts = Counts::mesh(nv.len() as u64, points_of(&v), v.len() as u64);
+        let counts = ClassCounts::mesh(nv.len() as u64, points_of(&v), v.len() as u64);
         primitive(c, st, R, counts, (n, tokens, parms), |w, p, at| w.points_polygons(&nv, &v, p, at));
     });
 }
@@ -1060,7 +1066,7 @@ pub unsafe extern "C" fn RiPointsGeneralPolygonsV(
         let nv = get!(st, slice(R, "nverts", nverts, sum(&nl) as i64)).to_vec();
         get!(st, counts_ok(R, "nverts", &nv));
         let v = get!(st, slice(R, "verts", verts, sum(&nv) as i64)).to_vec();
-        let counts = Counts::mesh(nl.len() as u64, points_of(&v), v.len() as u64);
+        let counts = ClassCounts::mesh(nl.len() as u64, points_of(&v), v.len() as u64);
         primitive(c, st, R, counts, (n, tokens, parms), |w, p, at| {
             w.points_general_polygons(&nl, &nv, &v, p, at)
         });
@@ -1124,7 +1130,7 @@ pub unsafe extern "C" fn RiPatchV(kind: Str, n: i32, tokens: Tokens, parms: Parm
     with_context("RiPatch", |c, st| {
         let kind = get!(st, name("RiPatch", "the type", kind));
         let vertices = if kind == "bicubic" { 16 } else { 4 };
-        primitive(c, st, "RiPatch", Counts::patches(1, 4, vertices), (n, tokens, parms), |w, p, at| {
+        primitive(c, st, "RiPatch", ClassCounts::patches(1, 4, vertices), (n, tokens, parms), |w, p, at| {
             w.patch(&kind, p, at)
         });
     });
@@ -1168,7 +1174,7 @@ pub unsafe extern "C" fn RiPatchMeshV(
         let bicubic = kind == "bicubic";
         let (up, uv) = mesh_direction(bicubic, nu as u64, uwrap == "periodic", c.steps.0);
         let (vp, vv) = mesh_direction(bicubic, nv as u64, vwrap == "periodic", c.steps.1);
-        let counts = Counts::patches(up * vp, uv * vv, nu as u64 * nv as u64);
+        let counts = ClassCounts::patches(up * vp, uv * vv, nu as u64 * nv as u64);
         primitive(c, st, R, counts, (n, tokens, parms), |w, p, at| {
             w.patch_mesh(&kind, nu, &uwrap, nv, &vwrap, p, at)
         });
@@ -1203,7 +1209,8 @@ pub unsafe extern "C" fn RiNuPatchV(
         let uk = get!(st, slice(R, "uknot", uknot, (nu + uorder) as i64)).to_vec();
         let vk = get!(st, slice(R, "vknot", vknot, (nv + vorder) as i64)).to_vec();
         let (un, uo, vn, vo) = (nu as u64, (uorder.min(nu)) as u64, nv as u64, (vorder.min(nv)) as u64);
-        let counts = Counts::patches((1 + un - uo) * (1 + vn - vo), (2 + un - uo) * (2 + vn - vo), un * vn);
+        let counts =
+            ClassCounts::patches((1 + un - uo) * (1 + vn - vo), (2 + un - uo) * (2 + vn - vo), un * vn);
         let args = NuPatchArgs { nu, uorder, uknot: &uk, umin, umax, nv, vorder, vknot: &vk, vmin, vmax };
         primitive(c, st, R, counts, (n, tokens, parms), |w, p, at| w.nu_patch(&args, p, at));
     });
@@ -1282,7 +1289,7 @@ pub unsafe extern "C" fn RiSubdivisionMeshV(
         let nflt: u64 = na.iter().skip(1).step_by(2).map(|&k| k as u64).sum();
         let ia = get!(st, slice(R, "intargs", intargs, nint as i64)).to_vec();
         let fa = get!(st, slice(R, "floatargs", floatargs, nflt as i64)).to_vec();
-        let counts = Counts::mesh(nv.len() as u64, points_of(&v), v.len() as u64);
+        let counts = ClassCounts::mesh(nv.len() as u64, points_of(&v), v.len() as u64);
         let args = SubdivisionArgs {
             scheme: &scheme,
             nvertices: &nv,
@@ -1302,7 +1309,7 @@ fn quadric(
     list: (i32, Tokens, Parms),
     f: impl FnOnce(&mut dyn Ri, &ParamList, sheen_rib::Loc),
 ) {
-    with_context(request, |c, st| unsafe { primitive(c, st, request, Counts::QUADRIC, list, f) });
+    with_context(request, |c, st| unsafe { primitive(c, st, request, ClassCounts::QUADRIC, list, f) });
 }
 
 #[no_mangle]
@@ -1412,7 +1419,7 @@ pub unsafe extern "C" fn RiPointsV(npoints: i32, n: i32, tokens: Tokens, parms: 
                 .push(Problem::error(RIE_RANGE, format!("RiPoints: {npoints} points; the call is ignored")));
             return;
         }
-        primitive(c, st, "RiPoints", Counts::points(npoints as u64), (n, tokens, parms), |w, p, at| {
+        primitive(c, st, "RiPoints", ClassCounts::points(npoints as u64), (n, tokens, parms), |w, p, at| {
             w.points(p, at)
         });
     });
@@ -1455,7 +1462,7 @@ pub unsafe extern "C" fn RiCurvesV(
             })
             .sum();
         let varying = if periodic { segments } else { segments + nv.len() as u64 };
-        let counts = Counts { uniform: nv.len() as u64, varying, vertex: sum(&nv), facevarying: None };
+        let counts = ClassCounts::curves(nv.len() as u64, varying, sum(&nv));
         primitive(c, st, R, counts, (n, tokens, parms), |w, p, at| w.curves(&kind, &nv, &wrap, p, at));
     });
 }
@@ -1479,7 +1486,7 @@ pub unsafe extern "C" fn RiBlobbyV(
         let floats = get!(st, slice(R, "flt", flt, nflt as i64)).to_vec();
         let strings = get!(st, strings(R, "str", strs, nstr as i64));
         let args = BlobbyArgs { nleaf, code: &code, floats: &floats, strings: &strings };
-        primitive(c, st, R, Counts::points(nleaf.max(0) as u64), (n, tokens, parms), |w, p, at| {
+        primitive(c, st, R, ClassCounts::points(nleaf.max(0) as u64), (n, tokens, parms), |w, p, at| {
             w.blobby(&args, p, at)
         });
     });
@@ -1489,7 +1496,7 @@ pub unsafe extern "C" fn RiBlobbyV(
 pub unsafe extern "C" fn RiGeometryV(kind: Str, n: i32, tokens: Tokens, parms: Parms) {
     with_context("RiGeometry", |c, st| {
         let kind = get!(st, name("RiGeometry", "the type", kind));
-        primitive(c, st, "RiGeometry", Counts::QUADRIC, (n, tokens, parms), |w, p, at| {
+        primitive(c, st, "RiGeometry", ClassCounts::QUADRIC, (n, tokens, parms), |w, p, at| {
             w.geometry(&kind, p, at)
         });
     });

@@ -13,47 +13,8 @@ use sheen_rib::{
     parse_declaration, standard_declaration, Decl, DeclSource, DeclType, Param, ParamList, Values, VarClass,
 };
 use sheen_rsl::ValueType;
+use sheen_scene::ClassCounts;
 use std::ffi::{c_char, c_void, CStr};
-
-/// Values per class on one primitive (rib.md §8.1).
-#[derive(Clone, Copy, Debug)]
-pub struct Counts {
-    pub uniform: u64,
-    pub varying: u64,
-    pub vertex: u64,
-    /// `None` where face-varying values mean nothing (points, curves).
-    pub facevarying: Option<u64>,
-}
-
-impl Counts {
-    pub const QUADRIC: Counts = Counts { uniform: 1, varying: 4, vertex: 4, facevarying: Some(4) };
-
-    pub fn polygon(n: u64) -> Counts {
-        Counts { uniform: 1, varying: n, vertex: n, facevarying: Some(n) }
-    }
-
-    pub fn mesh(faces: u64, points: u64, corners: u64) -> Counts {
-        Counts { uniform: faces, varying: points, vertex: points, facevarying: Some(corners) }
-    }
-
-    pub fn patches(uniform: u64, varying: u64, vertex: u64) -> Counts {
-        Counts { uniform, varying, vertex, facevarying: Some(varying) }
-    }
-
-    pub fn points(n: u64) -> Counts {
-        Counts { uniform: 1, varying: n, vertex: n, facevarying: None }
-    }
-
-    fn of(&self, class: VarClass) -> Option<u64> {
-        match class {
-            VarClass::Constant => Some(1),
-            VarClass::Uniform => Some(self.uniform),
-            VarClass::Varying => Some(self.varying),
-            VarClass::Vertex => Some(self.vertex),
-            VarClass::FaceVarying | VarClass::FaceVertex => self.facevarying,
-        }
-    }
-}
 
 /// Whose parameters these are.
 #[derive(Clone, Copy, Debug)]
@@ -65,7 +26,7 @@ pub enum Owner<'a> {
     /// parameters Sheen knows there are typed.
     Request(&'a str),
     /// A primitive's variables.
-    Primitive(Counts),
+    Primitive(ClassCounts),
 }
 
 /// Option, attribute and request parameters Sheen knows, with their types

@@ -37,6 +37,7 @@ mod teapot;
 mod transforms;
 
 pub use frame::*;
+pub use primvars::ClassCounts;
 pub use scene::{FrameSink, Resources, Scene};
 pub use shaders::{
     expand_search_path, expand_search_path_with, expand_variables, split_search_path, FileShaderLoader,

@@ -8,9 +8,11 @@ use sheen_diag::{Diagnostic, Reporter, Span};
 use sheen_rib::{standard_declaration, Decl, DeclSource, DeclType, Param};
 use std::sync::Arc;
 
-/// How many values each class needs on one primitive (rib.md §8.1).
+/// How many values each class needs on one primitive (rib.md §8.1): what
+/// the scene checks a RIB parameter list against, and what the C interface
+/// reads a bare C array by.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct ClassCounts {
+pub struct ClassCounts {
     pub uniform: u64,
     pub varying: u64,
     pub vertex: u64,
@@ -47,7 +49,9 @@ impl ClassCounts {
         ClassCounts { uniform: 1, varying: n, vertex: n, facevarying: None }
     }
 
-    fn of(&self, class: VarClass) -> Option<u64> {
+    /// The values a variable of `class` needs (`None`: the class means
+    /// nothing on this primitive).
+    pub fn of(&self, class: VarClass) -> Option<u64> {
         match class {
             VarClass::Constant => Some(1),
             VarClass::Uniform => Some(self.uniform),
