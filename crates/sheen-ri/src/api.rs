@@ -1558,46 +1558,29 @@ pub unsafe extern "C" fn RiProcedural(
     }
 }
 
+/// The bound of a standard procedural called as a subdivide function: it
+/// has none of its own.
+const UNBOUNDED: [f32; 6] = [-INFINITY, INFINITY, -INFINITY, INFINITY, -INFINITY, INFINITY];
+
 /// Called as a subdivide function: reads the archive `data[0]` now.
 #[no_mangle]
 pub extern "C" fn RiProcDelayedReadArchive(data: *mut c_void, _detail: f32) {
     // SAFETY: `data` is the procedural's array of strings, as RI 3.2 says.
-    unsafe {
-        standard_procedural(
-            "DelayedReadArchive",
-            1,
-            data,
-            [-INFINITY, INFINITY, -INFINITY, INFINITY, -INFINITY, INFINITY],
-        )
-    };
+    unsafe { standard_procedural("DelayedReadArchive", 1, data, UNBOUNDED) };
 }
 
 /// Called as a subdivide function: runs the program `data[0]` with `data[1]`.
 #[no_mangle]
 pub extern "C" fn RiProcRunProgram(data: *mut c_void, _detail: f32) {
     // SAFETY: `data` is the procedural's array of strings, as RI 3.2 says.
-    unsafe {
-        standard_procedural(
-            "RunProgram",
-            2,
-            data,
-            [-INFINITY, INFINITY, -INFINITY, INFINITY, -INFINITY, INFINITY],
-        )
-    };
+    unsafe { standard_procedural("RunProgram", 2, data, UNBOUNDED) };
 }
 
 /// Called as a subdivide function: loads the plug-in `data[0]` with `data[1]`.
 #[no_mangle]
 pub extern "C" fn RiProcDynamicLoad(data: *mut c_void, _detail: f32) {
     // SAFETY: `data` is the procedural's array of strings, as RI 3.2 says.
-    unsafe {
-        standard_procedural(
-            "DynamicLoad",
-            2,
-            data,
-            [-INFINITY, INFINITY, -INFINITY, INFINITY, -INFINITY, INFINITY],
-        )
-    };
+    unsafe { standard_procedural("DynamicLoad", 2, data, UNBOUNDED) };
 }
 
 /// The free function for procedural data the program allocated with

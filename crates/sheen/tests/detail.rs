@@ -6,8 +6,7 @@
 
 mod common;
 
-use common::{read_png, scratch, SIZE};
-use std::process::Command;
+use common::{render_rib, scratch, SIZE};
 
 /// With `fov` 90 on a square image the screen spans [-1, 1], so the box
 /// [-1, 1]³ centred `z` ahead projects (its near face, at z − 1, being the
@@ -48,18 +47,7 @@ fn middle_colour(name: &str, z: f64) -> [f64; 3] {
          WorldBegin\nSurface \"constant\"\nTranslate 0 0 {z}\n{MODEL}\nWorldEnd\n",
         image.display()
     );
-    let rib_path = dir.join("scene.rib");
-    std::fs::write(&rib_path, rib).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_sheen"))
-        .arg("render")
-        .arg(&rib_path)
-        .env("SHEEN_SHADER_CACHE", "off")
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "sheen failed:\n{}", String::from_utf8_lossy(&out.stderr));
-    assert!(out.stderr.is_empty(), "unexpected messages:\n{}", String::from_utf8_lossy(&out.stderr));
-    let pixels = read_png(&image);
-    let _ = std::fs::remove_dir_all(&dir);
+    let pixels = render_rib(&dir, &rib, &image);
     let mid = (SIZE / 2) as usize;
     let mut sum = [0.0; 3];
     for y in mid - 3..=mid + 3 {

@@ -35,6 +35,13 @@ WorldEnd
 "#,
         image.display()
     );
+    render_rib(&dir, &rib, &image)
+}
+
+/// Renders `rib` (whose display writes the RGB PNG `image`, SIZE × SIZE)
+/// from `dir` with no messages, and returns the RGB values in 0..1; `dir`
+/// is removed afterwards.
+pub fn render_rib(dir: &Path, rib: &str, image: &Path) -> Vec<[f64; 3]> {
     let rib_path = dir.join("scene.rib");
     std::fs::write(&rib_path, rib).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_sheen"))
@@ -45,8 +52,8 @@ WorldEnd
         .unwrap();
     assert!(out.status.success(), "sheen failed:\n{}", String::from_utf8_lossy(&out.stderr));
     assert!(out.stderr.is_empty(), "unexpected messages:\n{}", String::from_utf8_lossy(&out.stderr));
-    let pixels = read_png(&image);
-    let _ = std::fs::remove_dir_all(&dir);
+    let pixels = read_png(image);
+    let _ = std::fs::remove_dir_all(dir);
     pixels
 }
 
