@@ -168,15 +168,23 @@ pub struct Options {
 /// `Option "searchpath"` values by kind ("shader", "texture", "archive",
 /// "procedural", …). A value lists directories separated by `:` or `;`; `&`
 /// has already been replaced by the previous value, and `@` stands for the
-/// built-in default. A kind never set is `"@"`.
+/// built-in default. A kind never set is `"@"`, but for shaders, whose
+/// default is [`DEFAULT_SHADER_PATH`].
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SearchPaths {
     list: Vec<(String, String)>,
 }
 
+/// The shader search path before any `Option "searchpath" "shader"`: the
+/// current directory, then the built-in default (the `SHEEN_SHADERS`
+/// directories and the standard shaders), as Aqsis's `.:@` — so a scene's
+/// own `plastic.sl` beside it wins over the standard one.
+pub const DEFAULT_SHADER_PATH: &str = ".:@";
+
 impl SearchPaths {
     pub fn get(&self, kind: &str) -> &str {
-        self.list.iter().find(|(k, _)| k == kind).map_or("@", |(_, v)| v.as_str())
+        let default = if kind == "shader" { DEFAULT_SHADER_PATH } else { "@" };
+        self.list.iter().find(|(k, _)| k == kind).map_or(default, |(_, v)| v.as_str())
     }
 
     pub fn set(&mut self, kind: &str, value: String) {

@@ -505,7 +505,11 @@ impl<'a> Scene<'a> {
                             "no shader called `{name}` on the shader search path (searched: {}); {fallback}",
                             searched
                                 .iter()
-                                .map(|d| if d == "@" { "@ (built in)" } else { d })
+                                .map(|d| match d.as_str() {
+                                    "@" => "@ (built in)",
+                                    "." => ". (the current directory)",
+                                    d => d,
+                                })
                                 .collect::<Vec<_>>()
                                 .join(", ")
                         ),

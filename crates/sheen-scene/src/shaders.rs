@@ -129,8 +129,8 @@ pub enum ShaderSource {
     File(PathBuf),
 }
 
-/// Finds `name.sl` along the search path, then the `SHEEN_SHADERS`
-/// directories, then the standard shaders, and compiles what it finds with
+/// Finds `name.sl` along the search path (where `@` is the `SHEEN_SHADERS`
+/// directories, then the standard shaders), and compiles what it finds with
 /// `sheen_rsl::compile` (once per file; failures are remembered too).
 pub struct FileShaderLoader {
     env_dirs: Vec<String>,
@@ -140,8 +140,9 @@ pub struct FileShaderLoader {
 }
 
 impl FileShaderLoader {
-    /// `env_dirs` are searched after the search path (normally the
-    /// `SHEEN_SHADERS` directories, see [`FileShaderLoader::from_env`]).
+    /// `env_dirs` are searched where the search path says `@`, before the
+    /// standard shaders (normally the `SHEEN_SHADERS` directories, see
+    /// [`FileShaderLoader::from_env`]).
     pub fn new(env_dirs: Vec<String>) -> FileShaderLoader {
         FileShaderLoader { env_dirs, cache: HashMap::new(), compiled: ShaderCache::in_memory() }
     }
@@ -154,16 +155,26 @@ impl FileShaderLoader {
     }
 
     /// The directories searched for `search_path`, in order, without
-    /// repeats.
+    /// repeats. `@`, the built-in default, is the `SHEEN_SHADERS`
+    /// directories and then the standard shaders; a path without `@` ends
+    /// with it.
     pub fn search_order(&self, search_path: &str) -> Vec<String> {
-        let mut order: Vec<String> = Vec::new();
-        for entry in split_search_path(search_path).into_iter().chain(self.env_dirs.iter().cloned()) {
-            if !order.contains(&entry) {
-                order.push(entry);
-            }
+        let mut entries = split_search_path(search_path);
+        if !entries.iter().any(|e| e == "@") {
+            entries.push("@".to_string());
         }
-        if !order.iter().any(|e| e == "@") {
-            order.push("@".to_string());
+        let mut order: Vec<String> = Vec::new();
+        for entry in entries {
+            let expanded: Vec<String> = if entry == "@" {
+                self.env_dirs.iter().cloned().chain(["@".to_string()]).collect()
+            } else {
+                vec![entry]
+            };
+            for dir in expanded {
+                if !order.contains(&dir) {
+                    order.push(dir);
+                }
+            }
         }
         order
     }

@@ -557,7 +557,7 @@ fn error_handler_in_the_scene() {
     assert_eq!(frames.len(), 1);
     assert_eq!(
         errors_and_warnings(&diags),
-        ["error: no shader called `nosuch` on the shader search path (searched: @ (built in)); the object gets the default surface"]
+        ["error: no shader called `nosuch` on the shader search path (searched: . (the current directory), @ (built in)); the object gets the default surface"]
     );
 }
 
@@ -578,7 +578,7 @@ fn check_mode_makes_missing_files_warnings() {
         diags,
         [
             "warning: there is no picture `none.tif` for this `MakeTexture`",
-            "warning: no shader called `nosuch` on the shader search path (searched: @ (built in)); the object gets the default surface",
+            "warning: no shader called `nosuch` on the shader search path (searched: . (the current directory), @ (built in)); the object gets the default surface",
             "warning: there is no archive file `none.rib` (searched: .)",
         ]
     );

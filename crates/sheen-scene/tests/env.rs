@@ -4,9 +4,14 @@
 use sheen_scene::FileShaderLoader;
 
 #[test]
-fn sheen_shaders_directories_follow_the_search_path() {
+fn sheen_shaders_directories_come_before_the_standard_shaders() {
     std::env::set_var("SHEEN_SHADERS", "/opt/sl:/home/me/sl;rel");
     let loader = FileShaderLoader::from_env();
-    assert_eq!(loader.search_order("shaders:@"), ["shaders", "@", "/opt/sl", "/home/me/sl", "rel"]);
+    // `@` is the SHEEN_SHADERS directories, then the standard shaders.
+    assert_eq!(loader.search_order("shaders:@"), ["shaders", "/opt/sl", "/home/me/sl", "rel", "@"]);
+    assert_eq!(
+        loader.search_order(sheen_scene::DEFAULT_SHADER_PATH),
+        [".", "/opt/sl", "/home/me/sl", "rel", "@"]
+    );
     assert_eq!(loader.search_order("shaders"), ["shaders", "/opt/sl", "/home/me/sl", "rel", "@"]);
 }

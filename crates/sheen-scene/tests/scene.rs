@@ -26,7 +26,7 @@ fn an_empty_world_has_the_rib_defaults() {
     assert_eq!((o.frame_aspect, o.screen_window), (None, None));
     assert_eq!(o.pixel_samples, (2, 2));
     assert_eq!(o.filter, PixelFilter { kind: FilterKind::Gaussian, xwidth: 2.0, ywidth: 2.0 });
-    assert_eq!(o.search_paths.get("shader"), "@");
+    assert_eq!(o.search_paths.get("shader"), ".:@"); // the current directory first, as Aqsis
     assert_eq!(f.camera.projection, Projection::Orthographic);
     assert_eq!(f.camera.world_to_camera, Matrix::IDENTITY);
     assert_eq!(f.number, None);
@@ -363,7 +363,7 @@ fn shader_not_found_suggests_a_name_once() {
     assert!(frames[0].primitives[0].attributes.surface.is_none());
     assert_eq!(
         diags,
-        "error: no shader called `plastc` on the shader search path (searched: shaders, @ (built in)); the object gets the default surface\n  \
+        "error: no shader called `plastc` on the shader search path (searched: shaders, . (the current directory), @ (built in)); the object gets the default surface\n  \
          --> t.rib:3:9\n  |\n3 | Surface \"plastc\" \"Kd\" 1\n  |         ^^^^^^^^\n  |\n  = did you mean `plastic`?\n\n"
     );
 }
@@ -430,7 +430,7 @@ fn the_search_path_option_reaches_the_loader() {
     assert_eq!(diags, "");
     assert_eq!(
         loader.loads,
-        [("matte".to_string(), "b:a:@".to_string()), ("plastic".into(), "b:a:@".into())]
+        [("matte".to_string(), "b:a:.:@".to_string()), ("plastic".into(), "b:a:.:@".into())]
     );
 }
 

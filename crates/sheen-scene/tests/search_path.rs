@@ -38,9 +38,15 @@ fn search_order_and_resolution() {
         }
         Err(e) => format!("{e:?}"),
     };
-    // The default path is the built-in library; the SHEEN_SHADERS directories follow it.
+    // `@` is the SHEEN_SHADERS directories, then the built-in library.
     assert_eq!(file("plastic", "@"), "@plastic");
     assert_eq!(file("marble", "@"), "b/marble.sl");
+    let b_plastic = temp_dir("resolve-b", &["plastic.sl"]);
+    let site = FileShaderLoader::new(vec![s(&b_plastic)]);
+    assert!(
+        matches!(site.resolve("plastic", "@"), Ok(ShaderSource::File(p)) if p == b_plastic.join("plastic.sl"))
+    );
+    std::fs::remove_dir_all(&b_plastic).unwrap();
     // Earlier entries win, so a directory before `@` overrides a standard shader.
     let first_a = expand_search_path(&format!("{a}:&"), "@");
     assert_eq!(first_a, format!("{a}:@"));
@@ -50,7 +56,8 @@ fn search_order_and_resolution() {
     // Without `@` the built-in library is still searched, last.
     assert_eq!(file("matte", &a), "@matte");
     assert_eq!(file("wood.sl", &a), "a/wood.sl");
-    assert_eq!(loader.search_order(&first_a), [a.clone(), "@".into(), b.clone()]);
+    assert_eq!(loader.search_order(&first_a), [a.clone(), b.clone(), "@".into()]);
+    assert_eq!(loader.search_order(&format!("@;{a}")), [b.clone(), "@".into(), a.clone()]);
     assert_eq!(loader.search_order(&a), [a.clone(), b.clone(), "@".into()]);
     match loader.resolve("wod", &a) {
         Err(LoadError::NotFound { searched, available }) => {

@@ -402,7 +402,7 @@ fn load_shader(
     if name.ends_with(".sl") || path.is_file() {
         return compile_file(map, reporter, path, flags);
     }
-    match FileShaderLoader::from_env().resolve(name, "@") {
+    match FileShaderLoader::from_env().resolve(name, sheen_scene::DEFAULT_SHADER_PATH) {
         Ok(ShaderSource::File(p)) => compile_file(map, reporter, &p, flags),
         Ok(ShaderSource::Standard { name, text }) => {
             let file = map.add(format!("{name}.sl"), text);
@@ -415,7 +415,7 @@ fn load_shader(
         Err(_) => {
             reporter.report(Diagnostic::error(format!(
                 "no shader called `{name}`: give a path to a .sl file, or a name found in the \
-                 directories of SHEEN_SHADERS or among the standard shaders"
+                 current directory, the directories of SHEEN_SHADERS or among the standard shaders"
             )));
             None
         }

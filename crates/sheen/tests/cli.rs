@@ -528,3 +528,32 @@ fn check_warns_of_handles_a_fragment_or_a_missing_archive_may_declare() {
     assert_eq!(o.status.code(), Some(1));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_scenes_own_shader_beside_it_wins_over_the_standard_one() {
+    // The default shader path is `.:@`, as Aqsis's: a `plastic.sl` in the
+    // directory the render runs in is the one used, and `sheen info`
+    // describes it.
+    let dir = scratch("own-shader");
+    std::fs::write(
+        dir.join("plastic.sl"),
+        "surface plastic(float mine = 1) { Ci = color(1, 0, 0); Oi = 1; }\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("s.rib"), SCENE.replace("WorldBegin\n", "WorldBegin\nSurface \"plastic\"\n"))
+        .unwrap();
+    let o = sheen(&dir, &["render", "s.rib"]);
+    assert_eq!(stderr(&o), "");
+    let file = std::io::BufReader::new(std::fs::File::open(dir.join("out.png")).unwrap());
+    let mut reader = png::Decoder::new(file).read_info().unwrap();
+    let mut rgba = vec![0; reader.output_buffer_size().unwrap()];
+    reader.next_frame(&mut rgba).unwrap();
+    let centre = (16 * 32 + 16) * 4;
+    assert_eq!(rgba[centre..centre + 4], [255, 0, 0, 255]);
+    let info = sheen(&dir, &["info", "plastic"]);
+    assert!(
+        String::from_utf8_lossy(&info.stdout).contains("mine"),
+        "{}",
+        String::from_utf8_lossy(&info.stdout)
+    );
+}
