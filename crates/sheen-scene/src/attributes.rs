@@ -129,6 +129,13 @@ impl Scene<'_> {
             self.failed_handles.insert(handle);
             return;
         };
+        self.make_light(handle, shader, true);
+    }
+
+    /// Adds a light to the frame's (or, outside a world, the options')
+    /// lights under `handle`, on in the current attributes when `on`, and
+    /// returns its index.
+    pub(crate) fn make_light(&mut self, handle: String, shader: Arc<ShaderInstance>, on: bool) -> u32 {
         self.failed_handles.remove(&handle);
         let shadows = match self.attrs().user("light:shadows") {
             Some(ParamValue::Strings(v)) => v.first().is_some_and(|s| s == "on"),
@@ -150,7 +157,10 @@ impl Scene<'_> {
                 index
             }
         };
-        self.set_light(index, true);
+        if on {
+            self.set_light(index, true);
+        }
+        index
     }
 
     pub(crate) fn switch_light(&mut self, handle: Handle, on: bool, at: Loc) {
@@ -163,7 +173,7 @@ impl Scene<'_> {
         }
     }
 
-    fn set_light(&mut self, index: u32, on: bool) {
+    pub(crate) fn set_light(&mut self, index: u32, on: bool) {
         let lights = &mut self.attrs().lights;
         match (lights.binary_search(&index), on) {
             (Err(i), true) => lights.insert(i, index),

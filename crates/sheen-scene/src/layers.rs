@@ -5,6 +5,12 @@
 //! links the group again (`sheen_rsl::link_layers`) into one ordinary
 //! shader instance, so a primitive keeps the layers and connections made
 //! before it and nothing after the scene knows layers exist.
+//!
+//! A layered light is a light source like one `LightSource` makes, whose
+//! handle is its first layer's name. Each layer or connection added to it
+//! makes the linked light anew and puts it in the old one's place in the
+//! current attributes (and under the handle), so a primitive is lit by the
+//! layers declared before it.
 
 use crate::frame::ShaderInstance;
 use crate::scene::Scene;
@@ -15,10 +21,14 @@ use sheen_rsl::ir::GlobalVar;
 use sheen_rsl::{connection_mismatch, link_layers, Connection, LayerVarInfo, Mismatch, ParamOverride};
 use std::sync::Arc;
 
-/// The layers of the current layered surface or displacement shader.
+/// The layers of the current layered surface, displacement or light shader.
 #[derive(Clone, Debug)]
 pub(crate) struct LayerGroup {
     layers: Vec<Layer>,
+    /// The first layer's name, the handle of a layered light.
+    first_name: String,
+    /// For a layered light, its place in the frame's lights, once made.
+    light: Option<u32>,
     /// Names of layers whose shader could not be had (already reported):
     /// connections naming them are left out without a word.
     failed: Vec<String>,
@@ -38,6 +48,7 @@ fn layer_kind(name: &str) -> Option<ShaderKind> {
     match name.to_ascii_lowercase().as_str() {
         "surface" => Some(ShaderKind::Surface),
         "displacement" => Some(ShaderKind::Displacement),
+        "light" => Some(ShaderKind::Light),
         _ => None,
     }
 }
@@ -78,20 +89,22 @@ impl Scene<'_> {
             return Some(kind);
         }
         let lower = name.to_ascii_lowercase();
-        if matches!(lower.as_str(), "light" | "imager" | "atmosphere" | "interior" | "exterior") {
+        if matches!(lower.as_str(), "imager" | "atmosphere" | "interior" | "exterior") {
             self.warn_once(
                 format!("layers of {lower}"),
-                format!("Sheen layers surface and displacement shaders, not {lower} shaders; ignoring this `{request}`"),
+                format!(
+                    "Sheen layers surface, displacement and light shaders, not {lower} shaders; ignoring this `{request}`"
+                ),
                 at.arg(0),
                 format!("later {lower} layers are ignored without a warning"),
             );
             return None;
         }
         let mut d = Diagnostic::error(format!(
-            "`{request}` layers \"surface\" or \"displacement\" shaders, not \"{name}\"; ignoring it"
+            "`{request}` layers \"surface\", \"displacement\" or \"light\" shaders, not \"{name}\"; ignoring it"
         ))
         .at(at.arg(0));
-        if let Some(s) = closest_name(name, ["surface", "displacement"]) {
+        if let Some(s) = closest_name(name, ["surface", "displacement", "light"]) {
             d = d.with_note(format!("did you mean \"{s}\"?"));
         }
         self.reporter.report(d);
@@ -101,6 +114,7 @@ impl Scene<'_> {
     fn layer_group(&mut self, kind: ShaderKind) -> &mut Option<Arc<LayerGroup>> {
         match kind {
             ShaderKind::Displacement => &mut self.state.displacement_layers,
+            ShaderKind::Light => &mut self.state.light_layers,
             _ => &mut self.state.surface_layers,
         }
     }
@@ -110,6 +124,8 @@ impl Scene<'_> {
         let Some(kind) = self.requested_kind("ShaderLayer", ty, at) else { return };
         let mut group = self.layer_group(kind).as_deref().cloned().unwrap_or(LayerGroup {
             layers: Vec::new(),
+            first_name: name.to_string(),
+            light: None,
             failed: Vec::new(),
             connections: Vec::new(),
         });
@@ -271,11 +287,25 @@ impl Scene<'_> {
         None
     }
 
-    /// Links `group` and makes it the current shader of its kind.
-    fn install_layers(&mut self, kind: ShaderKind, group: LayerGroup) {
+    /// Links `group` and makes it the current shader of its kind (for
+    /// lights: the light in its place, on where that one was on).
+    fn install_layers(&mut self, kind: ShaderKind, mut group: LayerGroup) {
         let linked = link(&group);
         match kind {
             ShaderKind::Displacement => self.attrs().displacement = linked,
+            ShaderKind::Light => {
+                let was_on = group.light.is_none_or(|old| self.attrs().lights.contains(&old));
+                if let Some(old) = group.light {
+                    self.set_light(old, false);
+                }
+                group.light = match linked {
+                    Some(shader) => Some(self.make_light(group.first_name.clone(), shader, was_on)),
+                    None => {
+                        self.failed_handles.insert(group.first_name.clone());
+                        None
+                    }
+                };
+            }
             _ => self.attrs().surface = linked,
         }
         *self.layer_group(kind) = Some(Arc::new(group));

@@ -73,6 +73,8 @@ pub(crate) struct GraphicsState {
     /// `ShaderLayer` made them (`None` once `Surface`/`Displacement` replaced them).
     pub surface_layers: Option<Arc<LayerGroup>>,
     pub displacement_layers: Option<Arc<LayerGroup>>,
+    /// The current layered light (`None` once a `LightSource` follows).
+    pub light_layers: Option<Arc<LayerGroup>>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -217,6 +219,7 @@ impl<'a> Scene<'a> {
                 scoped_spaces: Vec::new(),
                 surface_layers: None,
                 displacement_layers: None,
+                light_layers: None,
             },
             blocks: Vec::new(),
             world: None,
@@ -884,6 +887,7 @@ impl Ri for Scene<'_> {
     fn light_source(&mut self, name: &str, handle: Handle, params: &ParamList, at: Loc) {
         if self.attribute_sample("LightSource", at) {
             self.add_light("LightSource", name, handle, params, at);
+            self.state.light_layers = None;
         }
     }
 
@@ -892,6 +896,7 @@ impl Ri for Scene<'_> {
     fn area_light_source(&mut self, name: &str, handle: Handle, params: &ParamList, at: Loc) {
         if self.attribute_sample("AreaLightSource", at) {
             self.add_light("AreaLightSource", name, handle, params, at);
+            self.state.light_layers = None;
         }
     }
 

@@ -65,6 +65,16 @@ const DEPTH_SL: &str = "surface showdepth() { Ci = color(zcomp(P), 0, 0); Oi = 1
 const TINT_A_SL: &str = "surface tinta(varying float k = 0;) { Ci = color(k, 0, 0); Oi = 1; }";
 const TINT_B_SL: &str = "surface tintb(varying float k = 0;) { Ci += color(0, k, 0); }";
 
+/// Light layers: the first makes a colour from the lit point (it casts no
+/// light itself), the second shines it along +z, scaled.
+const GOBO_SL: &str = "light gobo(output varying color Cout = 0;) { Cout = color(xcomp(Ps), ycomp(Ps), 1); }";
+const TINTED_SL: &str = "light tinted(varying color tint = 1; uniform float intensity = 1;) {
+    solar(vector(0, 0, 1), 0) { Cl = intensity * tint; }
+}
+";
+/// A surface showing the light it receives, whatever its direction.
+const LIT_SL: &str = "surface lit() { Ci = 0; illuminance(P) { Ci += Cl; } Oi = 1; }";
+
 const LAYERS: &str = r#"ShaderLayer "surface" "cells" "a" "uniform float cells" [4]
 ShaderLayer "surface" "ramp" "b" "float scale" [0.25]
 ShaderLayer "surface" "mix" "c"
@@ -101,6 +111,9 @@ fn render(name: &str, world: &str) -> Vec<[f32; 3]> {
         ("showdepth.sl", DEPTH_SL),
         ("tinta.sl", TINT_A_SL),
         ("tintb.sl", TINT_B_SL),
+        ("gobo.sl", GOBO_SL),
+        ("tinted.sl", TINTED_SL),
+        ("lit.sl", LIT_SL),
     ] {
         std::fs::write(dir.join(file), text).unwrap();
     }
@@ -229,4 +242,41 @@ fn a_primitive_variable_reaches_every_layer_that_has_it() {
                  Patch \"bilinear\" \"P\" [0 1 1  1 1 1  0 0 1  1 0 1] \"varying float k\" [0.5 0.5 0.5 0.5]\n";
     let pixels = render("layers-primvar", world);
     assert!(pixels.iter().all(|p| *p == [0.5, 0.5, 0.0]), "{:?}", &pixels[..4]);
+}
+
+/// A layered light is one light, its handle its first layer's name: the
+/// right half, declared when only the first layer (which casts no light)
+/// was, is black; the top left, declared after the second layer and the
+/// connection, shows the chain's colour at each lit point; the bottom left,
+/// after `Illuminate "g" 0`, is black again.
+#[test]
+fn light_layers_chain_and_answer_to_the_first_layers_name() {
+    let world = "Surface \"lit\"\nShaderLayer \"light\" \"gobo\" \"g\"\n\
+                 Patch \"bilinear\" \"P\" [0.5 1 1  1 1 1  0.5 0 1  1 0 1]\n\
+                 ShaderLayer \"light\" \"tinted\" \"t\" \"float intensity\" [0.5]\n\
+                 ConnectShaderLayers \"light\" \"g\" \"Cout\" \"t\" \"tint\"\n\
+                 Patch \"bilinear\" \"P\" [0 1 1  0.5 1 1  0 0.5 1  0.5 0.5 1]\n\
+                 Illuminate \"g\" 0\n\
+                 Patch \"bilinear\" \"P\" [0 0.5 1  0.5 0.5 1  0 0 1  0.5 0 1]\n";
+    let pixels = render("layers-light", world);
+    // Constant shading: a pixel shows a shading point within a
+    // micropolygon (about a pixel) of its centre.
+    let step = 1.0 / SIDE as f32;
+    for y in 1..SIDE - 1 {
+        for x in (1..SIDE / 2 - 1).chain(SIDE / 2 + 1..SIDE - 1) {
+            let got = pixels[y * SIDE + x];
+            let (wx, wy) = ((x as f32 + 0.5) * step, 1.0 - (y as f32 + 0.5) * step);
+            let lit = x < SIDE / 2 && y < SIDE / 2 - 1;
+            let dark = x > SIDE / 2 || y > SIDE / 2;
+            if lit {
+                let want = [0.5 * wx, 0.5 * wy, 0.5];
+                assert!(
+                    (0..3).all(|c| (got[c] - want[c]).abs() <= step),
+                    "pixel ({x}, {y}): {got:?}, want {want:?}"
+                );
+            } else if dark {
+                assert_eq!(got, [0.0; 3], "pixel ({x}, {y})");
+            }
+        }
+    }
 }
