@@ -52,24 +52,47 @@ pub struct SourceFile {
     pub name: String,
     pub text: String,
     line_starts: Vec<usize>,
+    /// Per line: whether it is all ASCII, so that its columns are byte
+    /// counts (a diagnostic on a line of a million characters costs no
+    /// more than on a short one).
+    ascii_lines: Vec<bool>,
 }
 
 impl SourceFile {
     fn new(name: String, text: String) -> SourceFile {
         let line_starts = line_starts(&text);
-        SourceFile { name, text, line_starts }
+        let ascii_lines = (0..line_starts.len())
+            .map(|i| {
+                let end = line_starts.get(i + 1).copied().unwrap_or(text.len());
+                text.as_bytes()[line_starts[i]..end].is_ascii()
+            })
+            .collect();
+        SourceFile { name, text, line_starts, ascii_lines }
+    }
+
+    /// The 0-based line of byte offset `pos`.
+    fn line_index(&self, pos: usize) -> usize {
+        match self.line_starts.binary_search(&pos.min(self.text.len())) {
+            Ok(i) => i,
+            Err(i) => i - 1,
+        }
+    }
+
+    /// Characters in bytes `start..end` of 0-based line `line`.
+    fn chars_on_line(&self, line: usize, start: usize, end: usize) -> usize {
+        if self.ascii_lines.get(line).copied().unwrap_or(false) {
+            end - start
+        } else {
+            self.text.get(start..end).map(|s| s.chars().count()).unwrap_or(end - start)
+        }
     }
 
     /// 1-based line and column (in characters) of byte offset `pos`.
     pub fn line_col(&self, pos: usize) -> (usize, usize) {
         let pos = pos.min(self.text.len());
-        let line = match self.line_starts.binary_search(&pos) {
-            Ok(i) => i,
-            Err(i) => i - 1,
-        };
+        let line = self.line_index(pos);
         let start = self.line_starts[line];
-        let col = self.text.get(start..pos).map(|s| s.chars().count()).unwrap_or(pos - start);
-        (line + 1, col + 1)
+        (line + 1, self.chars_on_line(line, start, pos) + 1)
     }
 
     /// The text of 1-based line `line` without its line end.
@@ -353,8 +376,8 @@ impl Excerpts {
             let mut points: Vec<(usize, usize)> = vec![];
             for s in spans.iter().filter(|s| s.file == file) {
                 let (a, b) = (clamp(s.start), clamp(s.end.max(s.start)));
-                points.push((src.line_col(a).0, a));
-                points.push((src.line_col(b).0, b));
+                points.push((src.line_index(a) + 1, a));
+                points.push((src.line_index(b) + 1, b));
             }
             points.sort();
             // The lines between the first and the last touched one are shown
@@ -377,7 +400,8 @@ impl Excerpts {
                 let on_line = points.iter().filter(|p| p.0 == number).map(|p| p.1.clamp(ls, le));
                 let (first, last) = on_line.fold((le, ls), |(a, b), p| (a.min(p), b.max(p)));
                 let (first, last) = if first > last { (ls, ls) } else { (first, last) };
-                let (ws, we) = window(&src.text, ls, le, first, last);
+                let ascii = src.ascii_lines[number - 1];
+                let (ws, we) = window(&src.text, ascii, ls, le, first, last);
                 line_starts.push(text.len());
                 if ws > ls {
                     text.push('…');
@@ -391,7 +415,7 @@ impl Excerpts {
                 lines.push(ShownLine {
                     number,
                     real: ws..we,
-                    chars_before: src.text[ls..ws].chars().count(),
+                    chars_before: src.chars_on_line(number - 1, ls, ws),
                     start,
                 });
             }
@@ -428,14 +452,20 @@ impl Excerpts {
 /// The part of line `ls..le` to show so that `first..last` is visible: the
 /// whole line when it is short, else a window of `MAX_LINE_CHARS`
 /// characters starting a little before `first`.
-fn window(text: &str, ls: usize, le: usize, first: usize, last: usize) -> (usize, usize) {
+fn window(text: &str, ascii: bool, ls: usize, le: usize, first: usize, last: usize) -> (usize, usize) {
     let line = &text[ls..le];
-    if line.chars().count() <= MAX_LINE_CHARS {
+    let count = |s: &str| if ascii { s.len() } else { s.chars().count() };
+    if count(line) <= MAX_LINE_CHARS {
         return (ls, le);
     }
-    let before = text[ls..first].chars().count();
-    let skip = before.saturating_sub(CONTEXT_CHARS);
-    let offset = |n: usize| line.char_indices().nth(n).map(|(i, _)| ls + i).unwrap_or(le);
+    let skip = count(&text[ls..first]).saturating_sub(CONTEXT_CHARS);
+    let offset = |n: usize| {
+        if ascii {
+            (ls + n).min(le)
+        } else {
+            line.char_indices().nth(n).map(|(i, _)| ls + i).unwrap_or(le)
+        }
+    };
     let ws = offset(skip);
     let we = offset(skip + MAX_LINE_CHARS).max(last.min(le).min(offset(skip + 2 * MAX_LINE_CHARS)));
     (ws, we)
