@@ -25,6 +25,7 @@ use sheen_rib::{
     BasisArg, BlobbyArgs, Decl, DeclSource, ErrorHandler, Handle, Make, NuPatchArgs, ParamList, Ri,
     SubdivisionArgs, TrimCurveArgs,
 };
+use sheen_scene::plugins::ForeignProcedural;
 use sheen_scene::ClassCounts;
 use std::ffi::{c_char, c_void, CString};
 
@@ -1515,7 +1516,10 @@ unsafe fn standard_procedural(kind: &str, nargs: usize, data: *mut c_void, bound
 /// `RiProcedural`: the three standard procedurals become RIB `Procedural`
 /// requests (read, run or loaded where the scene needs them); a program's
 /// own subdivide function is called at once, with `RI_INFINITY` for the
-/// detail, inside an attribute block, and then its free function.
+/// detail, inside an attribute block, and then its free function — except
+/// when a plug-in's `Subdivide` makes the call: then the scene running the
+/// plug-in subdivides it where its bound may be seen, with the bound's
+/// raster area as the detail, as it does the plug-in itself.
 #[no_mangle]
 pub unsafe extern "C" fn RiProcedural(
     data: *mut c_void,
@@ -1549,6 +1553,13 @@ pub unsafe extern "C" fn RiProcedural(
     if let Some((_, kind, nargs)) = standard.iter().find(|(s, _, _)| *s as usize == f) {
         standard_procedural(kind, *nargs, data, b);
     } else {
+        // Inside a plug-in's Subdivide, the scene running it subdivides this
+        // one in turn, by its bound, and frees it.
+        let foreign =
+            ForeignProcedural { data, subdivide, free: free.map(|f| f as sheen_scene::plugins::FreeFn) };
+        if with_context(R, |c, _| c.nested_procedural(foreign, b)) {
+            return;
+        }
         RiAttributeBegin();
         subdivide(data, INFINITY);
         RiAttributeEnd();

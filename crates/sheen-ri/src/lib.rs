@@ -20,6 +20,11 @@
 //! `cdylib` exports only the symbols Rust defines, so C compiled into the
 //! library could not be called through the shared library.)
 //!
+//! Calls from a compiled procedural that a scene is running (a `Procedural
+//! "DynamicLoad"` plug-in's `Subdivide`, in `sheen render` or in a program
+//! using this library) go to that scene instead, read in place
+//! (`sheen_scene::plugins`), their problems reported at its `Procedural`.
+//!
 //! Guarantees: no call panics across the C boundary (each is run under
 //! `catch_unwind`) or exits the process; a call before `RiBegin`, an
 //! unknown token, a NULL where a value is needed, a negative count, each is

@@ -10,6 +10,7 @@ use sheen_diag::{CollectingReporter, Diagnostic, FileId, Reporter, Severity, Sou
 use sheen_reyes::RenderSettings;
 use sheen_rib::{Decl, Dictionary, Include, Loc, Reader, Recording, Ri, RibWriter};
 use sheen_rsl::ShaderProgram;
+use sheen_scene::plugins::{self, ForeignProcedural};
 use sheen_scene::{FileShaderLoader, Frame, FrameSink, LoadError, Scene, ShaderLoader};
 use std::cell::RefCell;
 use std::ffi::{c_char, CString};
@@ -154,7 +155,7 @@ struct Sink {
 impl FrameSink for Sink {
     fn frame(&mut self, frame: Frame) {
         let output = sheen_reyes::render(&frame, &self.settings, &*self.reporter);
-        sheen::write_images(output.images, &*self.reporter);
+        sheen_front::write_images(output.images, &*self.reporter);
     }
 }
 
@@ -164,7 +165,7 @@ struct Parts {
     reporter: Arc<CollectingReporter>,
     loader: SharedLoader,
     sink: Sink,
-    textures: sheen::resources::TextureMaker,
+    textures: sheen_front::resources::TextureMaker,
 }
 
 /// A reader and scene over parts they borrow.
@@ -176,13 +177,13 @@ struct Renderer {
 
 impl Renderer {
     fn new(map: Arc<SourceMap>, reporter: Arc<CollectingReporter>, loader: SharedLoader) -> Renderer {
-        let sink = Sink { reporter: reporter.clone(), settings: sheen::progress::settings(None, true) };
+        let sink = Sink { reporter: reporter.clone(), settings: sheen_front::progress::settings(None, true) };
         let parts = Box::into_raw(Box::new(Parts {
             map,
             reporter,
             loader,
             sink,
-            textures: sheen::resources::TextureMaker,
+            textures: sheen_front::resources::TextureMaker,
         }));
         // SAFETY: `parts` lives until `drop`, which drops the scene (the
         // only holder of these borrows) first.
@@ -217,7 +218,20 @@ impl Drop for Renderer {
 
 enum Output {
     Render(Box<Renderer>),
-    Write { file: BufWriter<File>, path: String },
+    Write {
+        file: BufWriter<File>,
+        path: String,
+    },
+    /// Calls of foreign code a scene is running (a `DynamicLoad` plug-in's
+    /// `Subdivide`): kept until the call is done, then handed to that scene
+    /// (`sheen_scene::plugins::in_place`).
+    InPlace(Vec<Pending>),
+}
+
+/// What a call of foreign code hands to the scene running it.
+pub enum Pending {
+    Rib(String),
+    Procedural(ForeignProcedural, [f32; 6]),
 }
 
 /// An `ObjectBegin` or `ArchiveBegin` block being collected: the reader
@@ -288,7 +302,24 @@ impl Context {
                 }
             },
         };
-        Ok(Context {
+        Ok(Context::with_output(out, map, reporter, loader))
+    }
+
+    /// The context of the calls foreign code makes while a scene runs it.
+    fn in_place() -> Context {
+        let map = Arc::new(SourceMap::new());
+        let reporter = Arc::new(CollectingReporter::default());
+        let loader = SharedLoader(Rc::new(RefCell::new(FileShaderLoader::from_env())));
+        Context::with_output(Output::InPlace(Vec::new()), map, reporter, loader)
+    }
+
+    fn with_output(
+        out: Output,
+        map: Arc<SourceMap>,
+        reporter: Arc<CollectingReporter>,
+        loader: SharedLoader,
+    ) -> Context {
+        Context {
             out,
             loader,
             map,
@@ -302,7 +333,7 @@ impl Context {
             objects: 0,
             color_samples: 3,
             stopped: false,
-        })
+        }
     }
 
     /// Writes one request with the RIB writer and sends it on.
@@ -330,12 +361,38 @@ impl Context {
                 Some(b) => b.text.push_str(&text),
                 None => r.read(&format!("<Ri call {}>", self.calls), &text),
             },
+            Output::InPlace(pending) => match &mut self.block {
+                Some(b) => b.text.push_str(&text),
+                None => pending.push(Pending::Rib(text)),
+            },
+        }
+    }
+
+    /// A `RiProcedural` of foreign code, made by foreign code: handed to
+    /// the scene running that code (subdivided when its bound may be seen).
+    /// `false` when this context is not in place, or is collecting an
+    /// object or archive: the caller subdivides it at once.
+    pub fn nested_procedural(&mut self, p: ForeignProcedural, bound: [f32; 6]) -> bool {
+        match (&mut self.out, &self.block) {
+            (Output::InPlace(pending), None) => {
+                pending.push(Pending::Procedural(p, bound));
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// The calls of foreign code made since the last time.
+    fn take_pending(&mut self) -> Vec<Pending> {
+        match &mut self.out {
+            Output::InPlace(pending) => std::mem::take(pending),
+            _ => Vec::new(),
         }
     }
 
     /// An `ObjectBegin` or `ArchiveBegin` was just sent: collect until its end.
     pub fn open_block(&mut self, text: String, problems: &mut Vec<Problem>) {
-        if matches!(self.out, Output::Render(_)) {
+        if matches!(self.out, Output::Render(_) | Output::InPlace(_)) {
             match &mut self.block {
                 Some(b) => b.depth += 1,
                 None => {
@@ -363,8 +420,12 @@ impl Context {
     }
 
     fn flush_block(&mut self) {
-        if let (Some(b), Output::Render(r)) = (self.block.take(), &mut self.out) {
-            r.read(&format!("<Ri calls {}–{}>", b.first_call, self.calls), &b.text);
+        match (self.block.take(), &mut self.out) {
+            (Some(b), Output::Render(r)) => {
+                r.read(&format!("<Ri calls {}–{}>", b.first_call, self.calls), &b.text)
+            }
+            (Some(b), Output::InPlace(pending)) => pending.push(Pending::Rib(b.text)),
+            _ => {}
         }
     }
 
@@ -393,6 +454,7 @@ impl Context {
         self.flush_block();
         match &mut self.out {
             Output::Render(r) => r.finish(),
+            Output::InPlace(_) => {}
             Output::Write { file, path } => {
                 if let Err(e) = file.flush() {
                     problems
@@ -473,6 +535,10 @@ impl State {
 
 thread_local! {
     static STATE: RefCell<State> = RefCell::new(State::default());
+    /// The state of the calls foreign code makes while a scene runs it (a
+    /// state of its own: the program's may be in the middle of the call
+    /// that led to the scene running that code).
+    static IN_PLACE: RefCell<State> = RefCell::new(State::default());
 }
 
 /// Runs one interface call: `f` with the state, then the problems it left
@@ -480,6 +546,9 @@ thread_local! {
 /// another is under way on this thread (from inside a handler the library
 /// is calling) is refused.
 pub fn call<R: Default>(request: &str, f: impl FnOnce(&mut State) -> R) -> R {
+    if plugins::subdividing() {
+        return call_in_place(request, f);
+    }
     let run = catch_unwind(AssertUnwindSafe(|| {
         STATE.with(|s| match s.try_borrow_mut() {
             Ok(mut st) => {
@@ -506,11 +575,7 @@ pub fn call<R: Default>(request: &str, f: impl FnOnce(&mut State) -> R) -> R {
             r
         }
         Err(payload) => {
-            let why = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
+            let why = why(&*payload);
             // Whatever the call left half done is dropped with its problems.
             let _ = STATE.try_with(|s| s.try_borrow_mut().map(|mut st| st.problems.clear()));
             deliver(vec![Problem {
@@ -521,6 +586,85 @@ pub fn call<R: Default>(request: &str, f: impl FnOnce(&mut State) -> R) -> R {
             R::default()
         }
     }
+}
+
+/// A call made by foreign code a scene is running: `f` with the in-place
+/// state, then (with nothing borrowed, since the scene may run more
+/// foreign code) what it sent handed to the scene, and its problems
+/// reported there, at the `Procedural`.
+fn call_in_place<R: Default>(request: &str, f: impl FnOnce(&mut State) -> R) -> R {
+    let run = catch_unwind(AssertUnwindSafe(|| {
+        IN_PLACE.with(|s| match s.try_borrow_mut() {
+            Ok(mut st) => {
+                if st.context().is_none() {
+                    st.add(Context::in_place());
+                }
+                if matches!(request, "RiBegin" | "RiEnd" | "RiContext") {
+                    let message = format!("{request} called inside a procedural's Subdivide; ignored");
+                    return (R::default(), Vec::new(), vec![Problem::error(RIE_ILLSTATE, message)]);
+                }
+                if let (Some(c), Some(path)) = (st.context(), plugins::shader_search_path()) {
+                    c.shader_path = path;
+                }
+                let r = f(&mut st);
+                let pending = st.context().map(Context::take_pending).unwrap_or_default();
+                (r, pending, std::mem::take(&mut st.problems))
+            }
+            Err(_) => {
+                let message =
+                    format!("{request}: called while another Ri call is under way on this thread; ignored");
+                (R::default(), Vec::new(), vec![Problem::error(RIE_ILLSTATE, message)])
+            }
+        })
+    }));
+    let (r, pending, problems) = match run {
+        Ok(done) => done,
+        Err(payload) => {
+            let _ = IN_PLACE.try_with(|s| {
+                s.try_borrow_mut().map(|mut st| {
+                    st.problems.clear();
+                    st.context().map(Context::take_pending);
+                })
+            });
+            let message =
+                format!("{request}: Sheen failed inside this call ({}); the call is ignored", why(&*payload));
+            (R::default(), Vec::new(), vec![Problem { code: RIE_BUG, severity: RIE_SEVERE, message }])
+        }
+    };
+    let handed = catch_unwind(AssertUnwindSafe(|| {
+        plugins::in_place(|t| {
+            for p in pending {
+                match p {
+                    Pending::Rib(text) => t.read(&text),
+                    Pending::Procedural(p, bound) => t.procedural(p, bound),
+                }
+            }
+            for p in problems {
+                RiLastError.store(p.code, Ordering::SeqCst);
+                let severity = match p.severity {
+                    RIE_INFO => Severity::Note,
+                    RIE_WARNING => Severity::Warning,
+                    _ => Severity::Error,
+                };
+                t.report(severity, &p.message);
+            }
+        })
+    }));
+    if let Err(payload) = handed {
+        let message =
+            format!("{request}: Sheen failed inside this call ({}); the call is ignored", why(&*payload));
+        plugins::in_place(|t| t.report(Severity::Error, &message));
+    }
+    r
+}
+
+/// What a panic said.
+fn why(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_default()
 }
 
 /// Runs `f` on the current context, or reports that there is none.

@@ -78,9 +78,9 @@ fn render_rib(file: &Path, dir: &Path) -> Vec<String> {
     let map = SourceMap::new();
     let reporter = CollectingReporter::default();
     let mut loader = FileShaderLoader::from_env();
-    let settings = sheen::progress::settings(None, true);
-    let mut sink = sheen::RenderSink { reporter: &reporter, settings: &settings, stats: false };
-    let mut textures = sheen::resources::TextureMaker;
+    let settings = sheen_front::progress::settings(None, true);
+    let mut sink = sheen_front::RenderSink { reporter: &reporter, settings: &settings, stats: false };
+    let mut textures = sheen_front::resources::TextureMaker;
     let previous = std::env::current_dir().unwrap();
     // Display names are relative to the working directory.
     let _cwd = CwdLock::enter(dir);
@@ -159,6 +159,38 @@ fn the_c_sphere_renders_the_bytes_its_rib_renders() {
     let fixed = build("sphere", &dir, false);
     run(&fixed, &dir, &["sphere_static.tif"]);
     assert!(std::fs::read(dir.join("sphere_static.tif")).unwrap() == from_c);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_program_loads_a_compiled_procedural_whose_calls_land_in_its_scene() {
+    let dir = scratch("dynamic-load");
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
+    let out = Command::new(cc)
+        .arg(root().join("examples/c/spheres_procedural.c"))
+        .args(["-std=c99", "-Wall", "-Werror", "-shared", "-fPIC", "-I"])
+        .arg(root().join("crates/sheen-ri/include"))
+        .arg("-o")
+        .arg(dir.join("spheres_procedural.so"))
+        .output()
+        .expect("running the C compiler");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let program = build("dynamic_load", &dir, true);
+    let plugins = dir.display().to_string();
+    let (_, stderr) = run(&program, &dir, &[&plugins, "from_c.tif"]);
+    assert_eq!(stderr, "", "the program reported problems");
+    let errors = render_rib(&root().join("examples/c/spheres.rib"), &dir);
+    assert!(errors.is_empty(), "{errors:?}");
+    let from_c = std::fs::read(dir.join("from_c.tif")).unwrap();
+    assert!(from_c.len() > 64 * 48 * 4, "a 64×48 RGBA image");
+    assert!(from_c == std::fs::read(dir.join("spheres.tif")).unwrap(), "the plug-in's spheres differ");
+
+    // Linked statically, the plug-in cannot find the Ri procedures: one
+    // message through the handler, and the rest of the scene renders.
+    let fixed = build("dynamic_load", &dir, false);
+    let (_, stderr) = run(&fixed, &dir, &[&plugins, "static.tif"]);
+    assert!(stderr.contains("undefined symbol: Ri") && stderr.contains("-rdynamic"), "{stderr}");
+    assert!(dir.join("static.tif").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -238,8 +238,8 @@ fn both_ways(name: &str, calls: impl Fn(), rib: &str) -> (Vec<u8>, Vec<u8>) {
     let map = sheen_diag::SourceMap::new();
     let reporter = sheen_diag::CollectingReporter::default();
     let mut loader = sheen_scene::FileShaderLoader::from_env();
-    let settings = sheen::progress::settings(None, true);
-    let mut sink = sheen::RenderSink { reporter: &reporter, settings: &settings, stats: false };
+    let settings = sheen_front::progress::settings(None, true);
+    let mut sink = sheen_front::RenderSink { reporter: &reporter, settings: &settings, stats: false };
     {
         let mut scene = sheen_scene::Scene::new(&map, &reporter, &mut loader, &mut sink);
         sheen_rib::read_file(&rib_file, &map, &mut scene, &reporter).unwrap();

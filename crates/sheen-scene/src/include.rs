@@ -3,7 +3,7 @@
 //! … `ReadArchive`), both recorded by the reader and read again where they
 //! are used; `ReadArchive` of a file along the archive search path; and the
 //! procedurals `DelayedReadArchive` and `RunProgram`, each inside an
-//! attribute block. A procedural whose bound the camera cannot see — off
+//! attribute block (`DynamicLoad` is `plugins.rs`). A procedural whose bound the camera cannot see — off
 //! the image, or wholly nearer or farther than the clipping planes — is
 //! never read or run, as in renderers that expand procedurals when their
 //! bound first reaches a bucket; one that is seen is expanded at once.
@@ -204,7 +204,7 @@ impl Scene<'_> {
 
     /// Where `name` is along the `kind` search path for the file read at
     /// `at`, or the directories searched in vain.
-    fn search(&self, kind: &str, name: &str, at: Span) -> Result<PathBuf, Vec<PathBuf>> {
+    pub(crate) fn search(&self, kind: &str, name: &str, at: Span) -> Result<PathBuf, Vec<PathBuf>> {
         let here = self
             .map
             .get(at.file)
@@ -326,16 +326,8 @@ impl Scene<'_> {
                     }
                 }
             }
-            ("DynamicLoad", [library, ..]) => {
-                let key = format!("dynamic load {library}");
-                if self.said.insert(key) {
-                    self.error(
-                        format!(
-                            "`Procedural \"DynamicLoad\"` is not supported: Sheen cannot load the compiled procedural `{library}`"
-                        ),
-                        at.arg(1),
-                    );
-                }
+            ("DynamicLoad", [library, parameters, ..]) => {
+                self.dynamic_load(library, parameters, bound, at, include);
             }
             ("DelayedReadArchive" | "RunProgram" | "DynamicLoad", _) => {
                 let needs = match kind {
@@ -438,7 +430,7 @@ impl Scene<'_> {
     }
 
     /// The raster area a procedural's bound covers (its "detail").
-    fn raster_area(&self, b: [f32; 6]) -> f32 {
+    pub(crate) fn raster_area(&self, b: [f32; 6]) -> f32 {
         match self.raster_rect(b) {
             Some((Some([x0, y0, x1, y1]), _, _)) => (x1 - x0) * (y1 - y0),
             Some((None, _, _)) => 1e30,
@@ -450,7 +442,7 @@ impl Scene<'_> {
     /// image: false only when the bound lies wholly outside the clipping
     /// range, or (for a still camera in focus) wholly off the image and its
     /// crop window grown by the pixel filter.
-    fn may_be_seen(&self, b: [f32; 6]) -> bool {
+    pub(crate) fn may_be_seen(&self, b: [f32; 6]) -> bool {
         let Some((rect, near, far)) = self.raster_rect(b) else { return true };
         let Some(w) = &self.world else { return true };
         let o = &w.frame.options;

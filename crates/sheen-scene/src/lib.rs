@@ -29,6 +29,7 @@ mod include;
 mod layers;
 mod motion;
 mod options;
+pub mod plugins;
 mod primvars;
 mod scene;
 mod shaders;

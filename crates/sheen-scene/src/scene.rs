@@ -175,6 +175,9 @@ pub struct Scene<'a> {
     pub(crate) branches: Vec<Branch>,
     /// `Procedural "RunProgram"` helpers, kept running for later requests.
     pub(crate) programs: HashMap<String, Program>,
+    /// `Procedural "DynamicLoad"` plug-ins by the name the RIB gave, loaded
+    /// on first use (`None`: it failed, and that was reported).
+    pub(crate) plugins: HashMap<String, Option<std::rc::Rc<crate::plugins::Plugin>>>,
     /// Messages that are given once per render (missing shaders, requests
     /// not supported yet).
     pub(crate) said: HashSet<String>,
@@ -231,6 +234,7 @@ impl<'a> Scene<'a> {
             motion: None,
             branches: Vec::new(),
             programs: HashMap::new(),
+            plugins: HashMap::new(),
             said: HashSet::new(),
             outside_world: false,
             produced: HashSet::new(),

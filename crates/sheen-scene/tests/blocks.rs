@@ -472,7 +472,7 @@ fn procedural_mistakes() {
         ),
         (
             "Procedural \"DynamicLoad\" [\"trees.so\" \"\"] [0 1 0 1 0 1] Procedural \"DynamicLoad\" [\"trees.so\" \"\"] [0 1 0 1 0 1]",
-            "error: `Procedural \"DynamicLoad\"` is not supported: Sheen cannot load the compiled procedural `trees.so`",
+            "error: there is no procedural plug-in `trees.so` (searched: .)",
         ),
         ("Procedural \"RunProgram\" [\"x\"] [0 1 0 1 0 1]", "error: `Procedural \"RunProgram\"` needs the program to run and the data it is given"),
         (

@@ -16,8 +16,10 @@ mod txmake;
 use clap::{Args, Parser, Subcommand};
 use report::StderrReporter;
 use sheen::{progress, resources, RenderSink};
+// The RI's C symbols, exported for `Procedural "DynamicLoad"` plug-ins (build.rs).
 use sheen_diag::{Diagnostic, Reporter, SourceMap};
 use sheen_reyes::RenderSettings;
+use sheen_ri as _;
 use sheen_rsl::{CompileOptions, ShaderProgram};
 use sheen_scene::{FileShaderLoader, Frame, FrameSink, Scene, ShaderSource};
 use std::io::Read;
