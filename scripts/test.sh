@@ -7,3 +7,23 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 cargo test --release
+
+# The Python module (python/, `import sheen`), tested with pytest. A virtual
+# environment in target/py-venv, made only when missing (Debian's python3
+# needs python3-venv for that), holds pinned maturin, numpy and pytest; the
+# module is built in release into the workspace's target directory, so it
+# reuses what `cargo test --release` just compiled, and installed there.
+venv=target/py-venv
+if [ ! -x "$venv/bin/python" ]; then
+    if ! python3 -c "import ensurepip" 2>/dev/null; then
+        sudo=""; [ "$(id -u)" -ne 0 ] && sudo="sudo"
+        $sudo apt-get update -qq && $sudo apt-get install -y -qq python3-venv
+    fi
+    python3 -m venv "$venv"
+fi
+if ! "$venv/bin/python" -c "import maturin, numpy, pytest" 2>/dev/null; then
+    "$venv/bin/pip" install -q maturin==1.16.0 numpy==2.4.6 pytest==9.2.0
+fi
+PATH="$PWD/$venv/bin:$PATH" CARGO_TARGET_DIR="$PWD/target" \
+    "$venv/bin/pip" install -q --no-build-isolation --no-deps --force-reinstall ./python
+"$venv/bin/python" -m pytest -q python/tests

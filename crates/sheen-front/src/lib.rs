@@ -7,6 +7,7 @@
 //! gives the same files whichever way it arrives.
 
 pub mod display;
+pub mod info;
 pub mod progress;
 pub mod resources;
 
@@ -32,6 +33,19 @@ impl FrameSink for RenderSink<'_> {
         }
         write_images(output.images, self.reporter);
     }
+}
+
+/// Keeps the images of displays with the driver "memory" in `memory` (a
+/// program's own display: the Python module hands them over as arrays) and
+/// writes the others through [`write_images`].
+pub fn keep_or_write(
+    images: Vec<sheen_reyes::RenderedImage>,
+    memory: &mut Vec<sheen_reyes::RenderedImage>,
+    reporter: &dyn Reporter,
+) {
+    let (kept, written) = images.into_iter().partition(|i| i.display.driver.eq_ignore_ascii_case("memory"));
+    memory.extend::<Vec<_>>(kept);
+    write_images(written, reporter);
 }
 
 /// Writes a frame's images through the display drivers its `Display`

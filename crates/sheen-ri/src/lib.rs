@@ -43,4 +43,7 @@ mod state;
 mod tokens;
 
 pub use api::*;
+/// The interface's contexts for Rust callers (the Python module): RIB
+/// requests sent as text to a rendering context or a RIB file.
+pub use state::{Context, Memory, Problem, RIE_ERROR, RIE_INFO, RIE_SEVERE, RIE_WARNING};
 pub use tokens::*;

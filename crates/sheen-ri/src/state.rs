@@ -146,16 +146,25 @@ impl ShaderLoader for SharedLoader {
     }
 }
 
-/// Renders each frame and writes its images, as `sheen render` does.
+/// Images of displays with the driver "memory", kept for the program that
+/// asked (the Python module) rather than written.
+pub type Memory = Rc<RefCell<Vec<sheen_reyes::RenderedImage>>>;
+
+/// Renders each frame and writes its images, as `sheen render` does (and
+/// keeps the "memory" ones, when there is somewhere to keep them).
 struct Sink {
     reporter: Arc<CollectingReporter>,
     settings: RenderSettings,
+    memory: Option<Memory>,
 }
 
 impl FrameSink for Sink {
     fn frame(&mut self, frame: Frame) {
         let output = sheen_reyes::render(&frame, &self.settings, &*self.reporter);
-        sheen_front::write_images(output.images, &*self.reporter);
+        match &self.memory {
+            Some(m) => sheen_front::keep_or_write(output.images, &mut m.borrow_mut(), &*self.reporter),
+            None => sheen_front::write_images(output.images, &*self.reporter),
+        }
     }
 }
 
@@ -176,8 +185,14 @@ struct Renderer {
 }
 
 impl Renderer {
-    fn new(map: Arc<SourceMap>, reporter: Arc<CollectingReporter>, loader: SharedLoader) -> Renderer {
-        let sink = Sink { reporter: reporter.clone(), settings: sheen_front::progress::settings(None, true) };
+    fn new(
+        map: Arc<SourceMap>,
+        reporter: Arc<CollectingReporter>,
+        loader: SharedLoader,
+        memory: Option<Memory>,
+    ) -> Renderer {
+        let settings = sheen_front::progress::settings(None, true);
+        let sink = Sink { reporter: reporter.clone(), settings, memory };
         let parts = Box::into_raw(Box::new(Parts {
             map,
             reporter,
@@ -287,11 +302,19 @@ impl Include for NoInclude {
 impl Context {
     /// `RiBegin(name)`: `None` renders, a name writes that RIB file.
     pub fn begin(name: Option<&str>) -> Result<Context, Problem> {
+        Context::begin_keeping(name, None)
+    }
+
+    /// `RiBegin(name)`, with the images of "memory" displays kept in
+    /// `memory` (for a program's own use) instead of reported as unknown.
+    pub fn begin_keeping(name: Option<&str>, memory: Option<Memory>) -> Result<Context, Problem> {
         let map = Arc::new(SourceMap::new());
         let reporter = Arc::new(CollectingReporter::default());
         let loader = SharedLoader(Rc::new(RefCell::new(FileShaderLoader::from_env())));
         let out = match name {
-            None => Output::Render(Box::new(Renderer::new(map.clone(), reporter.clone(), loader.clone()))),
+            None => {
+                Output::Render(Box::new(Renderer::new(map.clone(), reporter.clone(), loader.clone(), memory)))
+            }
             Some(path) => match File::create(path) {
                 Ok(f) => Output::Write { file: BufWriter::new(f), path: path.to_string() },
                 Err(e) => {

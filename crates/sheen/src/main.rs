@@ -158,7 +158,7 @@ fn main() -> ExitCode {
             let reporter = StderrReporter::new(map.clone(), false);
             let shader = shader.unwrap_or_default();
             if let Some(p) = load_shader(&map, &reporter, &shader, &flags) {
-                print!("{}", if json { describe_json(&p) } else { describe(&p) });
+                print!("{}", if json { sheen::info::shader_json(&p) } else { describe(&p) });
             }
             (false, summary(&reporter, false))
         }
@@ -469,64 +469,6 @@ fn describe(p: &ShaderProgram) -> String {
         out.push_str(&format!("    {output}{class} {} {}{default}\n", param.ty, param.name));
     }
     out
-}
-
-/// `sheen info --json`: the same facts for programs.
-fn describe_json(p: &ShaderProgram) -> String {
-    let params: Vec<String> = p
-        .params
-        .iter()
-        .map(|param| {
-            let value = match &param.default_value {
-                Some(sheen_rsl::ParamValue::Floats(v)) => {
-                    format!("[{}]", v.iter().map(|x| json_number(*x)).collect::<Vec<_>>().join(", "))
-                }
-                Some(sheen_rsl::ParamValue::Strings(v)) => {
-                    format!("[{}]", v.iter().map(|x| json_string(x)).collect::<Vec<_>>().join(", "))
-                }
-                None => "null".into(),
-            };
-            format!(
-                "    {{\"name\": {}, \"type\": {}, \"array\": {}, \"storage\": {}, \"output\": {}, \"default\": {}, \"value\": {}}}",
-                json_string(&param.name),
-                json_string(param.ty.base.name()),
-                param.ty.array.map(|n| n.to_string()).unwrap_or_else(|| "null".into()),
-                json_string(if param.varying { "varying" } else { "uniform" }),
-                param.output,
-                if param.default_text.is_empty() { "null".into() } else { json_string(&param.default_text) },
-                value
-            )
-        })
-        .collect();
-    format!(
-        "{{\n  \"type\": {},\n  \"name\": {},\n  \"parameters\": [\n{}\n  ]\n}}\n",
-        json_string(p.kind.name()),
-        json_string(&p.name),
-        params.join(",\n")
-    )
-}
-
-fn json_string(s: &str) -> String {
-    let mut out = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
-
-fn json_number(x: f32) -> String {
-    if x.is_finite() {
-        format!("{x}")
-    } else {
-        "null".into()
-    }
 }
 
 fn io_reason(e: &std::io::Error) -> String {
