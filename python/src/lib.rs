@@ -294,8 +294,49 @@ struct SendPtr<T>(*mut T);
 // owns it, inside `detach`, which runs its closure on that thread.
 unsafe impl<T> Send for SendPtr<T> {}
 
+/// Python loads an extension's symbols privately (`RTLD_LOCAL`), so a
+/// `Procedural "DynamicLoad"` plug-in would not find the `Ri…` procedures
+/// this module carries: it is opened again, globally, once (glibc promotes
+/// a library already loaded when given `RTLD_NOLOAD | RTLD_GLOBAL`).
+#[cfg(target_os = "linux")]
+fn export_ri_symbols() {
+    use std::ffi::{c_char, c_int, c_void};
+    #[repr(C)]
+    struct DlInfo {
+        fname: *const c_char,
+        fbase: *mut c_void,
+        sname: *const c_char,
+        saddr: *mut c_void,
+    }
+    extern "C" {
+        fn dladdr(addr: *const c_void, info: *mut DlInfo) -> c_int;
+        fn dlopen(filename: *const c_char, flags: c_int) -> *mut c_void;
+    }
+    // glibc's <dlfcn.h>.
+    const RTLD_NOW: c_int = 2;
+    const RTLD_NOLOAD: c_int = 4;
+    const RTLD_GLOBAL: c_int = 0x100;
+    let mut info = DlInfo {
+        fname: std::ptr::null(),
+        fbase: std::ptr::null_mut(),
+        sname: std::ptr::null(),
+        saddr: std::ptr::null_mut(),
+    };
+    let here = sheen_ri::RiSphereV as *const c_void;
+    // SAFETY: `here` is a function of this library; dladdr fills `info`,
+    // whose file name is read while the library is loaded. The handle
+    // dlopen gives is kept (never closed): the library stays loaded anyway.
+    unsafe {
+        if dladdr(here, &mut info) != 0 && !info.fname.is_null() {
+            dlopen(info.fname, RTLD_NOW | RTLD_NOLOAD | RTLD_GLOBAL);
+        }
+    }
+}
+
 #[pymodule]
 fn _sheen(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    #[cfg(target_os = "linux")]
+    export_ri_symbols();
     m.add_class::<Context>()?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;

@@ -171,3 +171,20 @@ def test_shader_info_says_what_sheen_info_json_says():
     assert info["type"] == "surface" and [p["name"] for p in info["parameters"]][:2] == ["Ka", "Kd"]
     with pytest.raises(sheen.SheenError, match="no shader called `nosuch`"):
         sheen.shader_info("nosuch")
+
+
+def test_a_compiled_procedural_adds_its_spheres(tmp_path, monkeypatch):
+    """examples/c/spheres_procedural.c, loaded from Python: its Ri calls
+    find this module's interface, and the image is that of its spheres
+    written directly in RIB."""
+    monkeypatch.chdir(tmp_path)
+    built = subprocess.run([os.environ.get("CC", "cc"), "-shared", "-fPIC", "-std=c99",
+                            str(ROOT / "examples/c/spheres_procedural.c"),
+                            "-I", str(ROOT / "crates/sheen-ri/include"), "-o", "spheres_procedural.so"],
+                           capture_output=True, text=True)
+    assert built.returncode == 0, built.stderr
+    sheen.render(str(ROOT / "examples/c/spheres_procedural.rib"))
+    sheen.render(str(ROOT / "examples/c/spheres.rib"))
+    assert (tmp_path / "spheres_procedural.tif").read_bytes() == (tmp_path / "spheres.tif").read_bytes()
+    with pytest.raises(sheen.SheenError, match="there is no procedural plug-in `trees.so`"):
+        sheen.render('WorldBegin\nProcedural "DynamicLoad" ["trees" ""] [-1 1 -1 1 -1 1]\nWorldEnd\n')
