@@ -20,6 +20,11 @@
 //! `cdylib` exports only the symbols Rust defines, so C compiled into the
 //! library could not be called through the shared library.)
 //!
+//! Calls from a compiled procedural that a scene is running (a `Procedural
+//! "DynamicLoad"` plug-in's `Subdivide`, in `sheen render` or in a program
+//! using this library) go to that scene instead, read in place
+//! (`sheen_scene::plugins`), their problems reported at its `Procedural`.
+//!
 //! Guarantees: no call panics across the C boundary (each is run under
 //! `catch_unwind`) or exits the process; a call before `RiBegin`, an
 //! unknown token, a NULL where a value is needed, a negative count, each is
@@ -38,4 +43,7 @@ mod state;
 mod tokens;
 
 pub use api::*;
+/// The interface's contexts for Rust callers (the Python module): RIB
+/// requests sent as text to a rendering context or a RIB file.
+pub use state::{Context, Memory, Problem, RIE_ERROR, RIE_INFO, RIE_SEVERE, RIE_WARNING};
 pub use tokens::*;
