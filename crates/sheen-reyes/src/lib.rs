@@ -78,18 +78,69 @@ use std::sync::Arc;
 use std::time::Duration;
 
 /// How to run a render (as opposed to what to render).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Default)]
 pub struct RenderSettings {
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
     /// Told how many buckets are done, as rows of them finish.
     pub progress: Option<Arc<dyn Progress>>,
+    /// The texture cache to read through, kept between renders of the same
+    /// frame (`sheen serve`); `None` makes one for the render with
+    /// [`texture_cache`].
+    pub textures: Option<Arc<sheen_tex::TextureCache>>,
+}
+
+impl std::fmt::Debug for RenderSettings {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RenderSettings")
+            .field("threads", &self.threads)
+            .field("progress", &self.progress)
+            .field("textures", &self.textures.as_ref().map(|t| t.options().clone()))
+            .finish()
+    }
 }
 
 /// Receives a render's progress (from the render's threads, one call at a
 /// time, with `done` ascending).
 pub trait Progress: Send + Sync + std::fmt::Debug {
     fn report(&self, done: usize, total: usize);
+
+    /// A bucket has finished: its pixels are in `bucket.images`. Called
+    /// just before the `report` that counts it, under the same lock.
+    fn bucket(&self, _bucket: &FinishedBucket) {}
+
+    /// Whether the render is no longer wanted: asked before each bucket,
+    /// and when it says yes the threads stop taking buckets, so the images
+    /// come back unfinished (the buckets not rendered stay zero).
+    fn cancelled(&self) -> bool {
+        false
+    }
+}
+
+/// A bucket just rendered, for [`Progress::bucket`].
+pub struct FinishedBucket<'a> {
+    /// The bucket's pixels in the images: left, top (from the crop
+    /// window's corner), width and height.
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+    /// Every output's pixels so far, over the crop window, in the frame's
+    /// display order (as [`RenderedImage::pixels`]).
+    pub images: &'a [PixelData],
+    /// Each output's channels per pixel, and the crop window's width.
+    pub channels: &'a [usize],
+    pub image_width: u32,
+}
+
+/// The texture cache a render of `frame` reads through, sized and
+/// searched as its options say.
+pub fn texture_cache(frame: &Frame) -> sheen_tex::TextureCache {
+    sheen_tex::TextureCache::new(sheen_tex::CacheOptions {
+        memory: frame.options.texture_memory as usize * 1024,
+        search_path: frame.options.search_paths.get("texture").to_string(),
+        shadow_bias: frame.options.shadow_bias,
+    })
 }
 
 /// Quantized pixel values, interleaved by channel, row by row.

@@ -72,11 +72,14 @@ pub(crate) fn render_outputs(
     let stream = Stream::new(&layout, jobs, setup);
     let camera = &setup.camera;
     let options = frame.options.queryable();
-    let textures = sheen_tex::TextureCache::new(sheen_tex::CacheOptions {
-        memory: frame.options.texture_memory as usize * 1024,
-        search_path: frame.options.search_paths.get("texture").to_string(),
-        shadow_bias: frame.options.shadow_bias,
-    });
+    let own_textures;
+    let textures = match &settings.textures {
+        Some(shared) => shared.as_ref(),
+        None => {
+            own_textures = crate::texture_cache(frame);
+            &own_textures
+        }
+    };
     let max_ray_depth = setup::max_ray_depth(&frame.options, reporter);
     let nonfinite = NonFiniteTally::new();
     let unlit = ShadingEnv {
@@ -88,7 +91,7 @@ pub(crate) fn render_outputs(
         orthographic: camera.orthographic,
         clipping: (camera.near, camera.far),
         options: &options,
-        textures: Some(&textures),
+        textures: Some(textures),
         max_ray_depth,
         shutter: setup.shutter,
         loop_budget: frame.options.loop_iterations,
@@ -138,6 +141,7 @@ pub(crate) fn render_outputs(
     let threads = rayon::current_num_threads().max(1);
     let deal = Deal::new(&layout, threads);
     let finished = std::sync::Mutex::new((images, 0usize));
+    let channels: Vec<usize> = outputs.list.iter().map(|o| o.channels.len()).collect();
     (0..threads).into_par_iter().with_max_len(1).for_each(|thread| {
         let mut work = BucketWork::default();
         let mut shading = ShadingWork::new(outputs);
@@ -145,13 +149,26 @@ pub(crate) fn render_outputs(
         let buckets = (0..layout.rows)
             .flat_map(|row| std::iter::from_fn(move || deal.take(row, thread).map(|c| (c, row))));
         for (column, row) in buckets {
+            if settings.progress.as_ref().is_some_and(|p| p.cancelled()) {
+                break;
+            }
             let pixels = stream.sample_bucket(column, row, &hiding, &shader, &mut work, &mut shading);
             let Ok(mut finished) = finished.lock() else { return };
             let (images, done) = &mut *finished;
-            write_bucket(images, outputs, &layout, layout.rect(column, row), &pixels);
+            let rect = layout.rect(column, row);
+            write_bucket(images, outputs, &layout, rect, &pixels);
             *done += 1;
             if let Some(progress) = &settings.progress {
                 // Under the lock: one call at a time, counts ascending.
+                progress.bucket(&crate::FinishedBucket {
+                    x: (rect.x0 - layout.crop.x0) as u32,
+                    y: (rect.y0 - layout.crop.y0) as u32,
+                    width: rect.width(),
+                    height: rect.height(),
+                    images,
+                    channels: &channels,
+                    image_width: layout.crop.width(),
+                });
                 progress.report(*done, layout.count());
             }
         }

@@ -153,6 +153,13 @@ impl FileShaderLoader {
         FileShaderLoader { compiled: ShaderCache::from_env(), ..FileShaderLoader::new(dirs) }
     }
 
+    /// Forgets which files were loaded, so the next load of each shader
+    /// reads its file again (`sheen serve`, after a file changed); a file
+    /// whose text (and includes) did not change is not compiled again.
+    pub fn forget_files(&mut self) {
+        self.cache.clear();
+    }
+
     /// The directories searched for `search_path`, in order, without
     /// repeats.
     pub fn search_order(&self, search_path: &str) -> Vec<String> {

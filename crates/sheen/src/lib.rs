@@ -9,6 +9,7 @@
 pub mod display;
 pub mod progress;
 pub mod resources;
+pub mod serve;
 
 use sheen_diag::{Diagnostic, Reporter};
 use sheen_reyes::RenderSettings;

@@ -101,6 +101,18 @@ enum Command {
     /// editors: diagnostics as you type, hover, go-to-definition,
     /// completion and document symbols for `.sl` files.
     Lsp,
+    /// Serve live look-dev of a scene on http://127.0.0.1: the render as
+    /// it happens, every shader instance's parameters to edit, and each
+    /// shader's source to change and save.
+    Serve {
+        file: PathBuf,
+        /// The port to listen on (0: any free one); the address is printed.
+        #[arg(long, default_value_t = sheen::serve::DEFAULT_PORT)]
+        port: u16,
+        /// Worker threads of each render (default: every core).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
 }
 
 /// What a shader compiler takes on its command line besides the file.
@@ -174,6 +186,7 @@ fn main() -> ExitCode {
             (false, summary(&reporter, false))
         }
         Command::Lsp => (true, lsp::run()),
+        Command::Serve { file, port, threads } => (false, sheen::serve::run(&file, port, threads)),
     };
     let _ = quiet;
     if ok {
