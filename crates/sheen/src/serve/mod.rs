@@ -185,7 +185,8 @@ async fn serve(session: Session, rib: &Path, port: u16, threads: Option<usize>) 
 /// and a WebSocket opened by another site's page.
 async fn only_own_host(State(shared): State<Arc<Shared>>, request: Request, next: Next) -> Response {
     if !own_request(&shared.hosts, request.headers()) {
-        return (StatusCode::FORBIDDEN, "this server answers only its own page on 127.0.0.1\n").into_response();
+        return (StatusCode::FORBIDDEN, "this server answers only its own page on 127.0.0.1\n")
+            .into_response();
     }
     next.run(request).await
 }
@@ -200,12 +201,16 @@ fn own_request(hosts: &[String], headers: &axum::http::HeaderMap) -> bool {
 }
 
 async fn page() -> Response {
-    ([(header::CONTENT_TYPE, "text/html; charset=utf-8"), (header::CACHE_CONTROL, "no-store")], PAGE).into_response()
+    ([(header::CONTENT_TYPE, "text/html; charset=utf-8"), (header::CACHE_CONTROL, "no-store")], PAGE)
+        .into_response()
 }
 
 /// `GET /api/source?file=NAME`: a file under the scene's folder;
 /// `?builtin=NAME`: the source of a standard shader.
-async fn read_source(State(shared): State<Arc<Shared>>, Query(q): Query<HashMap<String, String>>) -> Response {
+async fn read_source(
+    State(shared): State<Arc<Shared>>,
+    Query(q): Query<HashMap<String, String>>,
+) -> Response {
     if let Some(name) = q.get("builtin") {
         return match sheen_scene::stdlib::standard_shader(name) {
             Some(text) => text_response(StatusCode::OK, text.to_string()),
@@ -244,7 +249,8 @@ fn text_response(status: StatusCode, text: String) -> Response {
 
 /// A page's name of a file as the file, or the refusal to send back.
 fn file_in_folder(folder: &Path, relative: &str) -> Result<PathBuf, Response> {
-    session::file_in_folder(folder, relative).map_err(|e| text_response(StatusCode::FORBIDDEN, format!("{e}\n")))
+    session::file_in_folder(folder, relative)
+        .map_err(|e| text_response(StatusCode::FORBIDDEN, format!("{e}\n")))
 }
 
 async fn socket(State(shared): State<Arc<Shared>>, upgrade: WebSocketUpgrade) -> Response {
@@ -347,9 +353,10 @@ fn watch(shared: &Arc<Shared>) -> Option<notify::RecommendedWatcher> {
             return;
         }
         for path in event.paths {
-            let watched = path.extension().and_then(|e| e.to_str()).is_some_and(|e| {
-                matches!(e.to_ascii_lowercase().as_str(), "rib" | "sl" | "h" | "slh")
-            });
+            let watched = path
+                .extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| matches!(e.to_ascii_lowercase().as_str(), "rib" | "sl" | "h" | "slh"));
             if watched {
                 to.push(Command::Changed(path));
             }
@@ -368,6 +375,10 @@ fn watch(shared: &Arc<Shared>) -> Option<notify::RecommendedWatcher> {
 /// order, and renders when something changed.
 fn work(mut session: Session, shared: &Arc<Shared>, threads: Option<usize>) {
     let generation = AtomicU64::new(0);
+    // The last render was stopped before it finished: it is done again
+    // even when the commands that stopped it change nothing (a file
+    // written with the text it had).
+    let mut unfinished = false;
     loop {
         let mut render = false;
         let mut edited_at: Option<Instant> = None;
@@ -375,14 +386,16 @@ fn work(mut session: Session, shared: &Arc<Shared>, threads: Option<usize>) {
         for command in shared.take() {
             match command {
                 Command::Render => render = true,
-                Command::Set { instance, param, value, at } => match session.set_param(instance, &param, &value) {
-                    Ok(v) => {
-                        shared.send_text(&Session::value_json(instance, &param, &v));
-                        render = true;
-                        edited_at = Some(edited_at.map_or(at, |e| e.min(at)));
+                Command::Set { instance, param, value, at } => {
+                    match session.set_param(instance, &param, &value) {
+                        Ok(v) => {
+                            shared.send_text(&Session::value_json(instance, &param, &v));
+                            render = true;
+                            edited_at = Some(edited_at.map_or(at, |e| e.min(at)));
+                        }
+                        Err(e) => shared.send_text(&json!({"type": "error", "text": e})),
                     }
-                    Err(e) => shared.send_text(&json!({"type": "error", "text": e})),
-                },
+                }
                 Command::Save { file, text } => match session.save_shader(&file, &text) {
                     Ok((messages, ok)) => {
                         send_diagnostics(shared, &session, &file, &messages);
@@ -403,6 +416,10 @@ fn work(mut session: Session, shared: &Arc<Shared>, threads: Option<usize>) {
                 }
             }
         }
+        if edited_at.is_some() && !reload {
+            // Pages that connect later list the values as edited.
+            *lock(&shared.scene) = session.to_json().to_string();
+        }
         if reload {
             session.reload(keep_edits);
             let scene = session.to_json();
@@ -410,9 +427,9 @@ fn work(mut session: Session, shared: &Arc<Shared>, threads: Option<usize>) {
             shared.send_text(&scene);
             render = true;
         }
-        if render && session.has_frame() {
+        if (render || unfinished) && session.has_frame() {
             let g = generation.fetch_add(1, Ordering::Relaxed) as u32 + 1;
-            render_once(&session, shared, threads, g, edited_at);
+            unfinished = !render_once(&session, shared, threads, g, edited_at);
         }
     }
 }
@@ -433,14 +450,14 @@ fn send_diagnostics(shared: &Shared, session: &Session, file: &Path, messages: &
     shared.send_text(&value);
 }
 
-/// One render, its buckets sent as they finish.
+/// One render, its buckets sent as they finish; whether it finished.
 fn render_once(
     session: &Session,
     shared: &Arc<Shared>,
     threads: Option<usize>,
     generation: u32,
     edited_at: Option<Instant>,
-) {
+) -> bool {
     let start = Instant::now();
     shared.send_text(&json!({"type": "start", "generation": generation}));
     let live = Arc::new(LiveRender {
@@ -457,13 +474,15 @@ fn render_once(
     let messages: Vec<Value> =
         result.as_ref().map(|(_, m)| m.iter().map(Message::to_json).collect()).unwrap_or_default();
     let took = ms(start.elapsed());
-    let text = if cancelled { "cancelled by a newer edit".to_string() } else { format!("rendered in {took} ms") };
+    let text =
+        if cancelled { "cancelled by a newer edit".to_string() } else { format!("rendered in {took} ms") };
     let status = json!({
         "type": "status", "generation": generation, "done": !cancelled, "cancelled": cancelled,
         "ms": took, "first_bucket_ms": first, "messages": messages, "text": text,
     });
     *lock(&shared.status) = status.to_string();
     shared.send_text(&status);
+    !cancelled
 }
 
 /// A render whose buckets go to the pages as they finish.
@@ -502,7 +521,11 @@ impl Progress for LiveRender {
         let message = {
             let mut picture = lock(&self.shared.picture);
             if picture.width != b.image_width || picture.height != height {
-                *picture = Picture { width: b.image_width, height, rgba: vec![0; (b.image_width * height * 4) as usize] };
+                *picture = Picture {
+                    width: b.image_width,
+                    height,
+                    rgba: vec![0; (b.image_width * height * 4) as usize],
+                };
             }
             for y in b.y..b.y + b.height {
                 for x in b.x..b.x + b.width {
@@ -511,7 +534,13 @@ impl Progress for LiveRender {
                     picture.rgba[k * 4..k * 4 + 4].copy_from_slice(&rgba);
                 }
             }
-            bucket_message(self.generation, picture.width, height, [b.x, b.y, b.width, b.height], &picture.rgba)
+            bucket_message(
+                self.generation,
+                picture.width,
+                height,
+                [b.x, b.y, b.width, b.height],
+                &picture.rgba,
+            )
         };
         let _ = self.shared.events.send(Event::Pixels(Arc::new(message)));
     }

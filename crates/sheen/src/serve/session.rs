@@ -227,7 +227,8 @@ impl Session {
     /// the value as set.
     pub fn set_param(&mut self, instance: usize, param: &str, value: &Value) -> Result<ParamValue, String> {
         let loaded = self.loaded.as_ref().ok_or("no scene is loaded")?;
-        let shader = &loaded.instances.get(instance).ok_or(format!("there is no shader instance {instance}"))?.shader;
+        let shader =
+            &loaded.instances.get(instance).ok_or(format!("there is no shader instance {instance}"))?.shader;
         let (_, info) = shader
             .program
             .param(param)
@@ -265,14 +266,17 @@ impl Session {
         threads: Option<usize>,
     ) -> Option<(RenderOutput, Vec<Message>)> {
         let loaded = self.loaded.as_ref()?;
-        let settings = RenderSettings { threads, progress: Some(progress), textures: Some(loaded.textures.clone()) };
+        let settings =
+            RenderSettings { threads, progress: Some(progress), textures: Some(loaded.textures.clone()) };
         let reporter = CollectingReporter::default();
         let output = sheen_reyes::render(&loaded.frame, &settings, &reporter);
         let mut seen = HashSet::new();
         let messages = reporter
             .take()
             .iter()
-            .filter(|d| seen.insert((d.message.clone(), d.primary.as_ref().map(|(s, _)| (s.file.0, s.start)))))
+            .filter(|d| {
+                seen.insert((d.message.clone(), d.primary.as_ref().map(|(s, _)| (s.file.0, s.start))))
+            })
             .take(MAX_RENDER_MESSAGES)
             .map(|d| Message::new(&self.map, d))
             .collect();
@@ -345,7 +349,9 @@ impl Session {
                     .iter()
                     .enumerate()
                     .map(|(index, p)| {
-                        let find = |list: &[ParamOverride]| list.iter().find(|o| o.index == index).map(|o| o.value.clone());
+                        let find = |list: &[ParamOverride]| {
+                            list.iter().find(|o| o.index == index).map(|o| o.value.clone())
+                        };
                         let rib = find(&instance.rib);
                         let value = find(&instance.shader.overrides).or_else(|| p.default_value.clone());
                         json!({
@@ -368,7 +374,11 @@ impl Session {
                 }));
                 if listed.insert(program.source_name.clone()) {
                     let builtin = program.source_name.strip_prefix("@/").and_then(|n| n.strip_suffix(".sl"));
-                    let relative = if builtin.is_some() { None } else { self.relative_name(Path::new(&program.source_name)) };
+                    let relative = if builtin.is_some() {
+                        None
+                    } else {
+                        self.relative_name(Path::new(&program.source_name))
+                    };
                     shaders.push(json!({
                         "name": program.name, "source": program.source_name,
                         "builtin": builtin, "file": relative,
@@ -468,7 +478,9 @@ fn replace_instance(frame: &mut Frame, old: &Arc<ShaderInstance>, new: &Arc<Shad
         }
         let (_, copy) = copies.entry(Arc::as_ptr(&p.attributes)).or_insert_with(|| {
             let mut a = (*p.attributes).clone();
-            for slot in [&mut a.surface, &mut a.displacement, &mut a.atmosphere, &mut a.interior, &mut a.exterior] {
+            for slot in
+                [&mut a.surface, &mut a.displacement, &mut a.atmosphere, &mut a.interior, &mut a.exterior]
+            {
                 if is_old(slot) {
                     *slot = Some(new.clone());
                 }
