@@ -716,3 +716,59 @@ fn detail_ranges_pick_the_representation_and_dissolve_between_them() {
     assert!(((both[0] + both[1]) / full[0] - 1.0).abs() < 1e-3, "{both:?}");
     assert!((both[3] - 1.0).abs() < 1e-6, "{both:?}");
 }
+
+/// Copies each finished bucket out of the images as it is told of it, and
+/// stops the render after `stop_after` buckets when given.
+#[derive(Debug, Default)]
+struct Watcher {
+    seen: std::sync::Mutex<(Vec<u8>, Vec<u32>)>,
+    stop_after: Option<usize>,
+    done: std::sync::atomic::AtomicUsize,
+}
+
+impl sheen_reyes::Progress for Watcher {
+    fn report(&self, done: usize, _: usize) {
+        self.done.store(done, std::sync::atomic::Ordering::SeqCst);
+    }
+    fn bucket(&self, b: &sheen_reyes::FinishedBucket) {
+        let sheen_reyes::PixelData::U8(image) = &b.images[0] else { panic!("8-bit output") };
+        let n = b.channels[0];
+        let mut seen = self.seen.lock().unwrap();
+        let (copy, covered) = &mut *seen;
+        if copy.is_empty() {
+            copy.resize(image.len(), 0);
+            covered.resize(image.len() / n, 0);
+        }
+        for y in b.y..b.y + b.height {
+            for x in b.x..b.x + b.width {
+                let k = (y * b.image_width + x) as usize;
+                copy[k * n..k * n + n].copy_from_slice(&image[k * n..k * n + n]);
+                covered[k] += 1;
+            }
+        }
+    }
+    fn cancelled(&self) -> bool {
+        self.stop_after.is_some_and(|n| self.done.load(std::sync::atomic::Ordering::SeqCst) >= n)
+    }
+}
+
+#[test]
+fn each_finished_bucket_is_told_once_with_its_final_pixels() {
+    let f = busy_frame();
+    let watcher = std::sync::Arc::new(Watcher::default());
+    let settings = RenderSettings { threads: Some(2), progress: Some(watcher.clone()), ..Default::default() };
+    let out = render(&f, &settings, &CollectingReporter::default());
+    let (copy, covered) = watcher.seen.lock().unwrap().clone();
+    assert!(covered.iter().all(|&c| c == 1), "every pixel in exactly one bucket");
+    assert_eq!(sheen_reyes::PixelData::U8(copy), out.images[0].pixels);
+}
+
+#[test]
+fn a_cancelled_render_stops_between_buckets() {
+    let f = busy_frame();
+    let watcher = std::sync::Arc::new(Watcher { stop_after: Some(3), ..Default::default() });
+    let settings = RenderSettings { threads: Some(1), progress: Some(watcher.clone()), ..Default::default() };
+    render(&f, &settings, &CollectingReporter::default());
+    // 64×48 in 8×8 buckets is 48; one thread stops after the third.
+    assert_eq!(watcher.done.load(std::sync::atomic::Ordering::SeqCst), 3);
+}

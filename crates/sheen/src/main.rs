@@ -4,7 +4,8 @@
 //! Out: images (through the display drivers), or diagnostics for people on
 //! standard error. `sheen render` renders, `sheen check` reports every
 //! problem without rendering, `sheen info` describes a shader, `sheen lsp`
-//! answers an editor over the Language Server Protocol (the `lsp` module).
+//! answers an editor over the Language Server Protocol (the `lsp` module),
+//! `sheen serve` serves live look-dev to a browser (`sheen::serve`).
 //! The exit status is 0 only when no error was reported (warnings do not
 //! count).
 

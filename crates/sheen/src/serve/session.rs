@@ -519,3 +519,129 @@ fn value_from_json(p: &ParamInfo, value: &Value) -> Result<ParamValue, String> {
         f.map(ParamValue::Floats).ok_or(format!("`{}` takes finite numbers", p.name))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("sheen-session-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.canonicalize().unwrap()
+    }
+
+    /// Two spheres sharing one attribute set and one `plastic`, a third
+    /// with its own.
+    const RIB: &str = r#"Format 32 24 1
+Display "x.png" "png" "rgb"
+Projection "perspective" "fov" [40]
+Translate 0 0 6
+WorldBegin
+LightSource "distantlight" 1 "intensity" [0.9]
+AttributeBegin
+Surface "plastic" "Kd" [0.25]
+Sphere 1 -1 1 360
+Translate 1 0 0
+Sphere 1 -1 1 360
+AttributeEnd
+Surface "plastic"
+Sphere 1 -1 1 360
+WorldEnd
+"#;
+
+    #[test]
+    fn files_outside_the_folder_are_refused() {
+        let dir = scratch("refuse");
+        std::fs::create_dir_all(dir.join("sub")).unwrap();
+        std::fs::write(dir.join("a.sl"), "").unwrap();
+        std::fs::write(dir.join("sub/b.sl"), "").unwrap();
+        let outside = dir.with_extension("outside.sl");
+        std::fs::write(&outside, "").unwrap();
+        std::os::unix::fs::symlink(&outside, dir.join("link.sl")).unwrap();
+        std::os::unix::fs::symlink(dir.join("a.sl"), dir.join("inner.sl")).unwrap();
+        assert_eq!(file_in_folder(&dir, "a.sl"), Ok(dir.join("a.sl")));
+        assert_eq!(file_in_folder(&dir, "./sub/b.sl"), Ok(dir.join("sub/b.sl")));
+        assert_eq!(file_in_folder(&dir, "inner.sl"), Ok(dir.join("a.sl")));
+        let refused = |name: &str| format!("`{name}` is not a file under the scene's folder");
+        for name in ["../x.sl", "sub/../a.sl", "/etc/passwd", "link.sl", "sub", ""] {
+            assert_eq!(file_in_folder(&dir, name), Err(refused(name)), "{name}");
+        }
+        let absolute = dir.join("a.sl").display().to_string();
+        assert_eq!(file_in_folder(&dir, &absolute), Err(refused(&absolute)));
+        assert_eq!(file_in_folder(&dir, "none.sl"), Err("there is no file `none.sl`".to_string()));
+        let _ = std::fs::remove_file(outside);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn an_edit_replaces_one_instance_wherever_it_is_held() {
+        let dir = scratch("edit");
+        std::fs::write(dir.join("s.rib"), RIB).unwrap();
+        let mut s = Session::open(&dir.join("s.rib")).unwrap();
+        assert!(s.load_messages.is_empty(), "{:?}", s.load_messages);
+        let json = s.to_json();
+        let roles: Vec<&str> =
+            json["instances"].as_array().unwrap().iter().map(|i| i["role"].as_str().unwrap()).collect();
+        assert_eq!(roles, ["light", "surface", "surface"]);
+        let kd = &json["instances"][1]["params"][1];
+        assert_eq!(
+            (&kd["name"], &kd["rib"], &kd["value"], &kd["default"]),
+            (&json!("Kd"), &json!([0.25]), &json!([0.25]), &json!([0.5]))
+        );
+
+        let set = s.set_param(1, "Kd", &json!([0.75])).unwrap();
+        assert_eq!(set, ParamValue::Floats(vec![0.75]));
+        let frame = &s.loaded.as_ref().unwrap().frame;
+        let kd_of = |p: &sheen_scene::Primitive| {
+            let surface = p.attributes.surface.as_ref().unwrap();
+            surface.overrides.iter().find(|o| o.index == 1).map(|o| o.value.clone())
+        };
+        let [a, b, c] = &frame.primitives[..] else { panic!("three spheres") };
+        assert_eq!(kd_of(a), Some(ParamValue::Floats(vec![0.75])));
+        assert!(Arc::ptr_eq(&a.attributes, &b.attributes), "the shared attribute set is still shared");
+        assert_eq!(kd_of(c), None, "the other instance keeps its values");
+        let json = s.to_json();
+        assert_eq!(json["instances"][1]["params"][1]["value"], json!([0.75]));
+        assert_eq!(json["instances"][1]["params"][1]["rib"], json!([0.25]));
+
+        assert_eq!(
+            s.set_param(1, "specularcolor", &json!([1, 0])),
+            Err("`specularcolor` is a color and takes 3 values, not 2".to_string())
+        );
+        assert_eq!(
+            s.set_param(1, "Kq", &json!([1])),
+            Err("shader `plastic` has no parameter `Kq`".to_string())
+        );
+        assert_eq!(s.set_param(9, "Kd", &json!([1])), Err("there is no shader instance 9".to_string()));
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn a_broken_scene_is_reported_and_the_last_frame_kept() {
+        let dir = scratch("broken");
+        std::fs::write(dir.join("s.rib"), RIB).unwrap();
+        let mut s = Session::open(&dir.join("s.rib")).unwrap();
+        s.set_param(2, "Kd", &json!([1])).unwrap();
+        std::fs::write(dir.join("s.rib"), "Format 32 24 1\n\nWorldEnd\n").unwrap();
+        assert!(s.changed_on_disk(&dir.join("s.rib")));
+        assert!(!s.changed_on_disk(&dir.join("s.rib")), "the same bytes again are no change");
+        s.reload(false);
+        assert!(s.has_frame() && s.frames == 0, "the frame before is kept");
+        assert!(s.load_messages.iter().any(|m| m.severity == Severity::Error), "{:?}", s.load_messages);
+        let text: String = s.load_messages.iter().map(|m| m.text.as_str()).collect();
+        assert!(
+            text.starts_with("error: `WorldEnd` without a matching `WorldBegin`; ignoring it\n"),
+            "{text}"
+        );
+        assert!(text.contains("s.rib:3:1"), "{text}");
+        // A world block cut short still renders what was read, as `sheen
+        // render` does, with its errors.
+        std::fs::write(dir.join("s.rib"), "Format 32 24 1\nWorldBegin\nSphere 1 -1 \"\n").unwrap();
+        s.reload(false);
+        assert!(s.has_frame() && s.frames == 1);
+        assert_eq!(s.load_messages.iter().filter(|m| m.severity == Severity::Error).count(), 2);
+        assert!(Session::open(&dir.join("none.rib")).is_err());
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
