@@ -407,11 +407,17 @@ fn work(mut session: Session, shared: &Arc<Shared>, threads: Option<usize>) {
                     if session.changed_on_disk(&file) {
                         if session.is_scene_file(&file) {
                             keep_edits = false;
+                            reload = true;
                         } else if file.extension().is_some_and(|e| e == "sl" || e == "h") && file.is_file() {
-                            let (messages, _) = session.check_shader(&file);
+                            // As for a save: a shader that does not compile
+                            // is shown, and the scene keeps the last that did
+                            // (read again, it would lose its instances).
+                            let (messages, ok) = session.check_shader(&file);
                             send_diagnostics(shared, &session, &file, &messages);
+                            reload |= ok;
+                        } else {
+                            reload = true;
                         }
-                        reload = true;
                     }
                 }
             }
