@@ -8,7 +8,8 @@
 //! tab sees the same image and values, and its own edit reaches the
 //! first; a saved typo shows `sheen check`'s text with the line marked,
 //! and the fix renders again; a RIB broken on disk shows its error with
-//! the server still up; files outside the scene's folder are refused.
+//! the server still up, and RIB and shader changed on disk render again;
+//! files outside the scene's folder are refused.
 //!
 //! It needs /usr/bin/chromium and /usr/bin/chromedriver (the Debian
 //! packages `chromium` and `chromium-driver`), so it is ignored by plain
@@ -382,6 +383,19 @@ fn serve_in_a_browser() {
     browser.wait_render(fixed);
     browser.wait("the error to go", "return document.getElementById('load-messages').textContent === ''");
     assert_eq!(browser.image(), after, "the RIB changed on disk renders again");
+
+    // Another editor changes the shader on disk: the page renders it.
+    let brighter = PLASTIC.replace("float Kd = 0.5;", "float Kd = 1;");
+    assert_ne!(brighter, PLASTIC);
+    std::fs::write(dir.join("plastic.sl"), &brighter).unwrap();
+    let all_kd_1 = rendered(&dir, &scene(Some(1.0)).replace(r#" "Kd" [1]"#, ""));
+    assert!(differing(&all_kd_1, &after) > 100);
+    let t = Instant::now();
+    while browser.image() != all_kd_1 {
+        assert!(t.elapsed() < PATIENCE, "the shader changed on disk was not rendered");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    std::fs::write(dir.join("plastic.sl"), PLASTIC).unwrap();
 
     // Files outside the scene's folder are refused.
     std::fs::write(dir.parent().unwrap().join(format!("sheen-serve-{}-secret.sl", std::process::id())), "x")
