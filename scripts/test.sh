@@ -27,3 +27,14 @@ fi
 PATH="$PWD/$venv/bin:$PATH" CARGO_TARGET_DIR="$PWD/target" \
     "$venv/bin/pip" install -q --no-build-isolation --no-deps --force-reinstall ./python
 "$venv/bin/python" -m pytest -q python/tests
+
+# `sheen serve` in a real browser (crates/sheen/tests/serve_browser.rs):
+# Debian's Chromium and its WebDriver, installed only when missing. The
+# test is ignored by plain `cargo test`, so it is run here by name.
+if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then
+    sudo=""
+    if [ "$(id -u)" != 0 ]; then sudo="sudo"; fi
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium chromium-driver
+fi
+cargo test --release -p sheen --test serve_browser -- --ignored

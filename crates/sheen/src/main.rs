@@ -4,7 +4,8 @@
 //! Out: images (through the display drivers), or diagnostics for people on
 //! standard error. `sheen render` renders, `sheen check` reports every
 //! problem without rendering, `sheen info` describes a shader, `sheen lsp`
-//! answers an editor over the Language Server Protocol (the `lsp` module).
+//! answers an editor over the Language Server Protocol (the `lsp` module),
+//! `sheen serve` serves live look-dev to a browser (`sheen::serve`).
 //! The exit status is 0 only when no error was reported (warnings do not
 //! count).
 
@@ -103,6 +104,18 @@ enum Command {
     /// editors: diagnostics as you type, hover, go-to-definition,
     /// completion and document symbols for `.sl` files.
     Lsp,
+    /// Serve live look-dev of a scene on http://127.0.0.1: the render as
+    /// it happens, every shader instance's parameters to edit, and each
+    /// shader's source to change and save.
+    Serve {
+        file: PathBuf,
+        /// The port to listen on (0: any free one); the address is printed.
+        #[arg(long, default_value_t = sheen::serve::DEFAULT_PORT)]
+        port: u16,
+        /// Worker threads of each render (default: every core).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
 }
 
 /// What a shader compiler takes on its command line besides the file.
@@ -176,6 +189,7 @@ fn main() -> ExitCode {
             (false, summary(&reporter, false))
         }
         Command::Lsp => (true, lsp::run()),
+        Command::Serve { file, port, threads } => (false, sheen::serve::run(&file, port, threads)),
     };
     let _ = quiet;
     if ok {
