@@ -84,6 +84,12 @@ pub struct RenderSettings {
     pub threads: Option<usize>,
     /// Told how many buckets are done, as rows of them finish.
     pub progress: Option<Arc<dyn Progress>>,
+    /// Make only these pixels of the frame's crop window (a tile of a
+    /// render split into tasks). Every pixel comes out as in the whole
+    /// render: samples, dither and shading depend on where a pixel is, not
+    /// on which pixels are made with it, and samples beyond the region's
+    /// edge that its pixels' filter reaches are taken too.
+    pub region: Option<camera::PixelRect>,
 }
 
 /// Receives a render's progress (from the render's threads, one call at a
@@ -229,9 +235,24 @@ pub const MAX_THREADS: usize = 256;
 /// Renders a frame.
 pub fn render(frame: &Frame, settings: &RenderSettings, reporter: &dyn Reporter) -> RenderOutput {
     let mut output = RenderOutput::default();
-    let Some(setup) = setup::FrameSetup::new(&frame.options, &frame.camera, reporter) else {
+    let Some(mut setup) = setup::FrameSetup::new(&frame.options, &frame.camera, reporter) else {
         return output;
     };
+    if let Some(region) = settings.region {
+        let crop = &mut setup.camera.crop;
+        *crop = camera::PixelRect {
+            x0: crop.x0.max(region.x0),
+            y0: crop.y0.max(region.y0),
+            x1: crop.x1.min(region.x1),
+            y1: crop.y1.min(region.y1),
+        };
+        if crop.is_empty() {
+            reporter.report(Diagnostic::warning(
+                "the region to render holds no pixel of the crop window; nothing is rendered",
+            ));
+            return output;
+        }
+    }
     let displays = if frame.options.displays.is_empty() {
         vec![default_display()]
     } else {

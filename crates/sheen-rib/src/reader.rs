@@ -37,6 +37,14 @@ pub struct Reader {
     handler: ErrorHandler,
     /// Set when reading must stop for good (`ErrorHandler "abort"`).
     stopped: bool,
+    /// Which `FrameBegin` numbers are carried out (`None`: all of them).
+    frames: Option<Box<dyn Fn(i32) -> bool>>,
+    /// Inside a frame not chosen: requests are read and typed (`Declare`
+    /// included, as it is not scoped to the frame) but not carried out,
+    /// up to its `FrameEnd`.
+    skipping_frame: bool,
+    /// Every `FrameBegin` number met, chosen or not, in order.
+    frames_seen: Vec<i32>,
 }
 
 impl Default for Reader {
@@ -420,7 +428,25 @@ impl Reader {
             active: true,
             handler: ErrorHandler::Print,
             stopped: false,
+            frames: None,
+            skipping_frame: false,
+            frames_seen: Vec::new(),
         }
+    }
+
+    /// Carries out only the frames whose `FrameBegin` number `chosen`
+    /// accepts. The others are still read to their `FrameEnd` (so errors
+    /// in them are reported and `Declare`s in them last), but nothing in
+    /// them reaches the [`Ri`]: no shader is compiled, no archive read, no
+    /// frame rendered. Requests outside frames are always carried out.
+    pub fn only_frames(mut self, chosen: impl Fn(i32) -> bool + 'static) -> Reader {
+        self.frames = Some(Box::new(chosen));
+        self
+    }
+
+    /// The `FrameBegin` numbers read so far (chosen or not), in order.
+    pub fn frames_seen(&self) -> &[i32] {
+        &self.frames_seen
     }
 
     /// The token dictionary as the stream has left it so far.
@@ -739,8 +765,20 @@ impl Reader {
             rec.requests.push(r.into_owned());
             return;
         }
+        if self.skipping_frame {
+            self.skipping_frame = r.def.name != "FrameEnd";
+            return;
+        }
         let loc = Loc { request: r.request, args: &r.spans };
         let call = Call { name: r.def.name, args: &r.args, params: &r.params, loc };
+        if r.def.name == "FrameBegin" && self.active {
+            let number = call.int(0);
+            self.frames_seen.push(number);
+            if self.frames.as_ref().is_some_and(|chosen| !chosen(number)) {
+                self.skipping_frame = true;
+                return;
+            }
+        }
         let stream = match r.def.action {
             Action::Call(_) | Action::Stream(_) if !self.active && !is_conditional(r.def) => return,
             Action::Call(f) => return f(ri, &call),

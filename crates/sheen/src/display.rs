@@ -71,6 +71,23 @@ pub fn write(image: &RenderedImage, format: Format, path: &Path) -> Result<(), S
     }
 }
 
+/// Writes `bytes` to `path` the same way: a temporary file beside it,
+/// synced, then renamed into place.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let tmp = temporary_name(path);
+    let result = File::create(&tmp).map_err(|e| e.to_string()).and_then(|mut f| {
+        f.write_all(bytes).map_err(|e| e.to_string())?;
+        f.sync_all().map_err(|e| e.to_string())
+    });
+    match result.and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string())) {
+        Ok(()) => Ok(()),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(format!("cannot write {}: {e}", path.display()))
+        }
+    }
+}
+
 /// `dir/.name.sheen-tmp-PID`: beside the destination (so the rename stays on
 /// one file system), hidden, and unique to this process.
 fn temporary_name(path: &Path) -> PathBuf {

@@ -9,12 +9,40 @@
 pub mod display;
 pub mod progress;
 pub mod resources;
+pub mod tasks;
+pub mod tiles;
 
 use sheen_diag::{Diagnostic, Reporter};
 use sheen_reyes::RenderSettings;
 use sheen_scene::{Frame, FrameSink};
 use std::collections::HashSet;
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Passes diagnostics on and counts the errors among them.
+pub struct ErrorCount<'a> {
+    inner: &'a dyn Reporter,
+    errors: AtomicUsize,
+}
+
+impl<'a> ErrorCount<'a> {
+    pub fn new(inner: &'a dyn Reporter) -> ErrorCount<'a> {
+        ErrorCount { inner, errors: AtomicUsize::new(0) }
+    }
+
+    pub fn errors(&self) -> usize {
+        self.errors.load(Ordering::Relaxed)
+    }
+}
+
+impl Reporter for ErrorCount<'_> {
+    fn report(&self, d: Diagnostic) {
+        if d.is_error() {
+            self.errors.fetch_add(1, Ordering::Relaxed);
+        }
+        self.inner.report(d);
+    }
+}
 
 /// Renders each frame as the scene hands it over and writes its images.
 pub struct RenderSink<'a> {

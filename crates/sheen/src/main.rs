@@ -15,7 +15,7 @@ mod txmake;
 
 use clap::{Args, Parser, Subcommand};
 use report::StderrReporter;
-use sheen::{progress, resources, RenderSink};
+use sheen::{progress, resources, tasks, tiles, RenderSink};
 use sheen_diag::{Diagnostic, Reporter, SourceMap};
 use sheen_reyes::RenderSettings;
 use sheen_rsl::{CompileOptions, ShaderProgram};
@@ -47,6 +47,21 @@ enum Command {
         /// Print counts and times of each render.
         #[arg(long)]
         stats: bool,
+        #[command(flatten)]
+        task: TaskFlags,
+    },
+    /// Join tiles made by `sheen render --tiles … --tile I` (or `--crop`)
+    /// into the images of their frames, byte for byte those a whole render
+    /// writes; refuses tiles that overlap, leave a gap or come from another
+    /// scene or other settings, writing nothing then.
+    Stitch {
+        #[arg(required = true, value_name = "TILES")]
+        tiles: Vec<PathBuf>,
+        /// Write the frame's first display here (its format by the
+        /// extension: .tif, .png, .exr), the others beside it. Without it,
+        /// every display goes where the whole render would write it.
+        #[arg(short, long, value_name = "FILE")]
+        output: Option<PathBuf>,
     },
     /// Compile shaders (.sl) or read scenes (.rib) and report every problem,
     /// rendering nothing.
@@ -103,6 +118,67 @@ enum Command {
     Lsp,
 }
 
+/// What makes `sheen render` one task of a job split over frames or tiles.
+#[derive(Args)]
+struct TaskFlags {
+    /// Render only these frames (`FrameBegin` numbers): `3,10-20`. The
+    /// others are read but nothing in them is carried out.
+    #[arg(long, value_name = "LIST")]
+    frames: Option<String>,
+    /// Split each frame into COLUMNSxROWS tiles (with --tile).
+    #[arg(long, value_name = "CxR", requires = "tile")]
+    tiles: Option<String>,
+    /// Render tile I of --tiles (0 is the top left, numbered row by row)
+    /// into its own file, NAME[.fN].tileIofN.sheentile beside the frame's
+    /// first display NAME.
+    #[arg(long, value_name = "I", requires = "tiles")]
+    tile: Option<u32>,
+    /// Render the pixels `CropWindow X0 X1 Y0 Y1` selects (instead of the
+    /// scene's crop window) into their own file, like a tile.
+    #[arg(long, num_args = 4, value_names = ["X0", "X1", "Y0", "Y1"], conflicts_with = "tiles", allow_negative_numbers = true)]
+    crop: Option<Vec<f32>>,
+    /// Skip each frame or tile whose output already records the same
+    /// scene and settings (what a farm reruns is then done only once).
+    #[arg(long)]
+    resume: bool,
+}
+
+impl TaskFlags {
+    /// The region and frames asked for, or the reason they cannot be.
+    fn parse(&self) -> Result<(Option<tiles::Region>, Option<tiles::FrameSet>), String> {
+        let frames = self.frames.as_deref().map(tiles::FrameSet::parse).transpose()?;
+        let region = match (&self.tiles, self.tile, &self.crop) {
+            (Some(t), Some(index), _) => {
+                let tiling = tiles::Tiling::parse(t)?;
+                if index >= tiling.count() {
+                    return Err(format!(
+                        "--tile {index} is not one of the {} tiles of {t} (they are numbered 0 to {})",
+                        tiling.count(),
+                        tiling.count() - 1
+                    ));
+                }
+                Some(tiles::Region::Tile { tiling, index })
+            }
+            (_, _, Some(c)) => {
+                let w = [c[0], c[1], c[2], c[3]];
+                if !(w.iter().all(|v| (0.0..=1.0).contains(v)) && w[0] < w[1] && w[2] < w[3]) {
+                    return Err(format!(
+                        "--crop {} {} {} {}: give X0 < X1 and Y0 < Y1, fractions of the frame from 0 to 1",
+                        w[0], w[1], w[2], w[3]
+                    ));
+                }
+                Some(tiles::Region::Crop(w))
+            }
+            _ => None,
+        };
+        Ok((region, frames))
+    }
+
+    fn is_task(&self) -> bool {
+        self.frames.is_some() || self.tile.is_some() || self.crop.is_some() || self.resume
+    }
+}
+
 /// What a shader compiler takes on its command line besides the file.
 #[derive(Args)]
 struct CompilerFlags {
@@ -131,10 +207,20 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let map = Arc::new(SourceMap::new());
     let (quiet, ok) = match cli.command {
-        Command::Render { file, threads, quiet, stats } => {
+        Command::Render { file, threads, quiet, stats, task } => {
             let reporter = StderrReporter::new(map.clone(), quiet);
-            render(&map, &reporter, &file, &progress::settings(threads, quiet), stats);
+            let settings = progress::settings(threads, quiet);
+            if task.is_task() {
+                render_task(&map, &reporter, &file, &settings, stats, &task);
+            } else {
+                render(&map, &reporter, &file, &settings, stats);
+            }
             (quiet, summary(&reporter, false))
+        }
+        Command::Stitch { tiles, output } => {
+            let reporter = StderrReporter::new(map.clone(), false);
+            tiles::stitch(&tiles, output.as_deref(), &reporter);
+            (false, summary(&reporter, false))
         }
         Command::Check { files, flags } => {
             let reporter = StderrReporter::new(map.clone(), false);
@@ -208,6 +294,86 @@ fn render(map: &SourceMap, reporter: &StderrReporter, file: &str, settings: &Ren
     let mut scene = Scene::new(map, reporter, &mut loader, &mut sink).with_resources(&mut textures);
     if read_rib(map, reporter, file, &mut scene) {
         scene.finish();
+    }
+}
+
+/// `sheen render` with task flags: the chosen frames, or one region of
+/// each as a tile, skipping what is already done with `--resume`.
+fn render_task(
+    map: &SourceMap,
+    reporter: &StderrReporter,
+    file: &str,
+    settings: &RenderSettings,
+    stats: bool,
+    flags: &TaskFlags,
+) {
+    let (region, frames) = match flags.parse() {
+        Ok(parsed) => parsed,
+        Err(e) => return reporter.report(Diagnostic::error(e)),
+    };
+    let bytes = if file == "-" {
+        let mut bytes = vec![];
+        std::io::stdin().read_to_end(&mut bytes).map(|_| bytes)
+    } else {
+        std::fs::read(file)
+    };
+    let bytes = match bytes {
+        Ok(b) => b,
+        Err(e) => return reporter.report(Diagnostic::error(format!("cannot read `{file}`: {e}"))),
+    };
+    let workdir = std::env::current_dir().unwrap_or_default();
+    let scene_name = if file == "-" { "<stdin>".to_string() } else { file.to_string() };
+    let task = tasks::Task {
+        scene: scene_name.clone(),
+        scene_hash: tiles::fingerprint(&bytes),
+        region,
+        resume: flags.resume,
+        workdir,
+    };
+    let mut loader = FileShaderLoader::from_env();
+    let mut sink = tasks::TaskSink { reporter, settings, stats, task: &task };
+    let mut textures = resources::TextureMaker;
+    let mut scene = Scene::new(map, reporter, &mut loader, &mut sink).with_resources(&mut textures);
+    let mut reader = sheen_rib::Reader::new();
+    if let Some(set) = frames.clone() {
+        reader = reader.only_frames(move |n| set.contains(n));
+    }
+    if file == "-" {
+        reader.read_bytes("<stdin>", &bytes, map, &mut scene, reporter);
+    } else {
+        // Read from the file again so archives it names are found beside it.
+        drop(bytes);
+        if reader.read_file(Path::new(file), map, &mut scene, reporter).is_none() {
+            return;
+        }
+    }
+    scene.finish();
+    if let Some(set) = frames {
+        let seen = reader.frames_seen();
+        if seen.is_empty() {
+            reporter.report(Diagnostic::error(format!(
+                "{scene_name} has no `FrameBegin`: --frames {set} chooses nothing in it"
+            )));
+        } else if !seen.iter().any(|&n| set.contains(n)) {
+            reporter.report(Diagnostic::error(format!(
+                "no frame of {scene_name} is numbered {set} (its frames: {})",
+                tiles::FrameSet::of(seen)
+            )));
+        } else {
+            let absent: Vec<String> = set
+                .0
+                .iter()
+                .filter(|(a, b)| a == b && !seen.contains(a))
+                .map(|(a, _)| a.to_string())
+                .collect();
+            if !absent.is_empty() {
+                reporter.report(Diagnostic::warning(format!(
+                    "{scene_name} has no frame {} (its frames: {})",
+                    absent.join(", "),
+                    tiles::FrameSet::of(seen)
+                )));
+            }
+        }
     }
 }
 
