@@ -153,6 +153,13 @@ impl FileShaderLoader {
         FileShaderLoader { compiled: ShaderCache::from_env(), ..FileShaderLoader::new(dirs) }
     }
 
+    /// The same loader keeping compiled shaders in `dir` instead (a farm's
+    /// shared cache, filled once before its tasks start).
+    pub fn with_cache_dir(mut self, dir: PathBuf) -> FileShaderLoader {
+        self.compiled = ShaderCache::on_disk(dir);
+        self
+    }
+
     /// The directories searched for `search_path`, in order, without
     /// repeats.
     pub fn search_order(&self, search_path: &str) -> Vec<String> {

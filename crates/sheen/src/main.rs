@@ -8,6 +8,7 @@
 //! The exit status is 0 only when no error was reported (warnings do not
 //! count).
 
+mod farm;
 mod lsp;
 mod report;
 mod rib_format;
@@ -112,10 +113,67 @@ enum Command {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true, value_name = "ARGS")]
         args: Vec<String>,
     },
+    /// Run a scene on a render farm: `submit` splits it into tasks (a
+    /// frame, or a frame's tile, each) and a stitch, and hands them to
+    /// Slurm or writes them as a task list; `status` and `cancel` follow
+    /// what was submitted.
+    Farm {
+        #[command(subcommand)]
+        action: FarmAction,
+    },
     /// Serve the Language Server Protocol on standard input and output, for
     /// editors: diagnostics as you type, hover, go-to-definition,
     /// completion and document symbols for `.sl` files.
     Lsp,
+}
+
+#[derive(Subcommand)]
+enum FarmAction {
+    /// Plan a scene's render tasks and submit them (`--dry-run`: print the
+    /// files instead). Prints the job ids and where the plan is kept.
+    Submit {
+        scene: PathBuf,
+        /// Split each frame into COLUMNSxROWS tiles, one task each, and
+        /// stitch them when all are done.
+        #[arg(long, value_name = "CxR")]
+        tiles: Option<String>,
+        /// Only these frames (`FrameBegin` numbers): `1-10,12`.
+        #[arg(long, value_name = "LIST")]
+        frames: Option<String>,
+        /// `slurm` submits with sbatch; `list` only writes the plan as a
+        /// task list and command files for any other scheduler.
+        #[arg(long, default_value = "slurm")]
+        scheduler: String,
+        /// The farm directory: job files, logs, task results, the shared
+        /// shader cache (default: SCENE.farm in the current directory).
+        #[arg(long, value_name = "DIR")]
+        dir: Option<PathBuf>,
+        /// Print the files that would be written and submitted; do nothing.
+        #[arg(long)]
+        dry_run: bool,
+        /// Cores of each render task (default: from the task's samples).
+        #[arg(long)]
+        cores: Option<u32>,
+        /// Memory of each task in MB (default: estimated from the scene).
+        #[arg(long, value_name = "MB")]
+        mem: Option<u64>,
+        /// The Slurm partition to submit to.
+        #[arg(long)]
+        partition: Option<String>,
+        /// The Slurm time limit of each task (`--time`, such as 30:00).
+        #[arg(long)]
+        time: Option<String>,
+    },
+    /// How the tasks of a submitted scene are doing, and which failed.
+    Status {
+        /// The farm directory `submit` printed.
+        dir: PathBuf,
+    },
+    /// Cancel a submitted scene's jobs.
+    Cancel {
+        /// The farm directory `submit` printed.
+        dir: PathBuf,
+    },
 }
 
 /// What makes `sheen render` one task of a job split over frames or tiles.
@@ -257,6 +315,40 @@ fn main() -> ExitCode {
         Command::Txmake { args } => {
             let reporter = StderrReporter::new(map.clone(), false);
             txmake::run(&reporter, &args);
+            (false, summary(&reporter, false))
+        }
+        Command::Farm { action } => {
+            let reporter = StderrReporter::new(map.clone(), false);
+            match action {
+                FarmAction::Submit {
+                    scene,
+                    tiles,
+                    frames,
+                    scheduler,
+                    dir,
+                    dry_run,
+                    cores,
+                    mem,
+                    partition,
+                    time,
+                } => {
+                    let options = farm::SubmitOptions {
+                        scene,
+                        tiles,
+                        frames,
+                        scheduler,
+                        dir,
+                        dry_run,
+                        cores,
+                        mem_mb: mem,
+                        partition,
+                        time,
+                    };
+                    farm::submit(&map, &reporter, &options);
+                }
+                FarmAction::Status { dir } => farm::status(&reporter, &dir),
+                FarmAction::Cancel { dir } => farm::cancel(&reporter, &dir),
+            }
             (false, summary(&reporter, false))
         }
         Command::Lsp => (true, lsp::run()),
