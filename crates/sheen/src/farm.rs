@@ -450,7 +450,7 @@ pub fn submit(map: &SourceMap, reporter: &StderrReporter, o: &SubmitOptions) {
         scan.frames.iter().map(|f| (f.pixels / per, f.samples, f.channels)).max().unwrap_or((0, 1, 4));
     let (pixels, samples, channels) = biggest;
     let estimate_mb =
-        (64 * (1 << 20) + 3 * rib_bytes + pixels * (channels * 4 + 16) + pixels * samples * 32) * 2 >> 20;
+        ((64 * (1 << 20) + 3 * rib_bytes + pixels * (channels * 4 + 16) + pixels * samples * 32) * 2) >> 20;
     let mem_mb = o.mem_mb.unwrap_or(estimate_mb.max(256));
     let work = pixels * samples;
     let cores = o.cores.unwrap_or(if work <= 8 << 20 {
@@ -554,7 +554,7 @@ pub fn submit(map: &SourceMap, reporter: &StderrReporter, o: &SubmitOptions) {
         match run("sbatch", &with(&dep, "stitch.sbatch")).map(|o| job_id(&o)) {
             Ok(id) => jobs["stitch"] = json!(id),
             Err(e) => {
-                let _ = run("scancel", &[render.clone()]);
+                let _ = run("scancel", std::slice::from_ref(&render));
                 return err(format!(
                     "{e}; the render job {render} was cancelled again, so nothing is left submitted"
                 ));
