@@ -7,3 +7,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 cargo test --release
+
+# `sheen farm` on a real one-node Slurm cluster on localhost (about a
+# minute): installs Debian's slurm-wlm and munge with apt-get when they are
+# missing (as root, or through sudo), and skips with a message where it
+# cannot; stops every daemon it started.
+scripts/slurm_test.sh target/release/sheen

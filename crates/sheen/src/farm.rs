@@ -441,17 +441,18 @@ pub fn submit(map: &SourceMap, reporter: &StderrReporter, o: &SubmitOptions) {
     }
     let per = tiling.map_or(1, |t| t.count() as u64);
     // The estimate: the scene's text three times over (read, parsed and
-    // kept for messages), the pixels of the task's region for every
-    // channel of every display and its filter, and 64 MB for the program,
-    // threads and grids; doubled for safety. 1 core for a task of up to
+    // kept for messages: every task reads the whole scene), the pixels of
+    // the task's region for every channel of every display twice (the
+    // image and what is written), filter weights, and 64 MB for the
+    // program, threads and the grids of a row of buckets; half as much
+    // again for safety, and at least 256 MB. Cores: 1 for a task of up to
     // 8 M samples, 2 up to 32 M, else 4.
     let rib_bytes = std::fs::metadata(&scene).map(|m| m.len()).unwrap_or(0);
     let biggest =
         scan.frames.iter().map(|f| (f.pixels / per, f.samples, f.channels)).max().unwrap_or((0, 1, 4));
     let (pixels, samples, channels) = biggest;
-    let estimate_mb =
-        ((64 * (1 << 20) + 3 * rib_bytes + pixels * (channels * 4 + 16) + pixels * samples * 32) * 2) >> 20;
-    let mem_mb = o.mem_mb.unwrap_or(estimate_mb.max(256));
+    let estimate = (64 << 20) + 3 * rib_bytes + pixels * (8 * channels + 16);
+    let mem_mb = o.mem_mb.unwrap_or(((estimate * 3 / 2) >> 20).max(256));
     let work = pixels * samples;
     let cores = o.cores.unwrap_or(if work <= 8 << 20 {
         1
@@ -621,6 +622,8 @@ pub fn status(reporter: &dyn Reporter, dir: &Path) {
     let tasks = plan["tasks"].as_array().cloned().unwrap_or_default();
     let n = tasks.len();
     let state = dir.join("state");
+    // Logs are named in full, to be opened from anywhere.
+    let logs = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf()).join("logs");
     let mut states: Vec<String> = vec![String::new(); n];
     let mut failures = vec![];
     for (k, s) in states.iter_mut().enumerate() {
@@ -698,7 +701,7 @@ pub fn status(reporter: &dyn Reporter, dir: &Path) {
             let (code, what) = text.split_once(' ').unwrap_or((text, ""));
             println!(
                 "  task {k} ({what}) failed with exit status {code}; its log: {}",
-                dir.join("logs").join(format!("render-{render}_{k}.log")).display()
+                logs.join(format!("render-{render}_{k}.log")).display()
             );
         }
     }
@@ -709,7 +712,7 @@ pub fn status(reporter: &dyn Reporter, dir: &Path) {
             format!(
                 "failed ({}); its log: {}",
                 text.split_whitespace().collect::<Vec<_>>().join(", "),
-                dir.join("logs").join(format!("stitch-{id}.log")).display()
+                logs.join(format!("stitch-{id}.log")).display()
             )
         } else {
             match stitch_state.as_deref() {
