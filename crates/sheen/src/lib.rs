@@ -1,7 +1,9 @@
 //! The parts of the `sheen` command line that other front ends share: the
 //! display drivers that write rendered images (`display`), the texture
 //! maker behind `MakeTexture` (`resources`), render settings and the
-//! progress bar (`progress`), and [`RenderSink`], the frame sink that
+//! progress bar (`progress`), frames and tiles rendered as tasks of a
+//! farm and stitched back byte for byte (`tasks`, `tiles`), and
+//! [`RenderSink`], the frame sink that
 //! renders each frame and writes its images. The `sheen` binary and the C
 //! library (`sheen-ri`) both render through [`RenderSink`], so a scene
 //! gives the same files whichever way it arrives.

@@ -4,7 +4,9 @@
 //! Out: images (through the display drivers), or diagnostics for people on
 //! standard error. `sheen render` renders, `sheen check` reports every
 //! problem without rendering, `sheen info` describes a shader, `sheen lsp`
-//! answers an editor over the Language Server Protocol (the `lsp` module).
+//! answers an editor over the Language Server Protocol (the `lsp` module),
+//! `sheen stitch` joins tiles that `sheen render --tile` made, and `sheen
+//! farm` hands frames and tiles to a scheduler (the `farm` module).
 //! The exit status is 0 only when no error was reported (warnings do not
 //! count).
 
