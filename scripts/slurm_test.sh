@@ -79,7 +79,7 @@ munged -F --force --key-file="$T/munge/munge.key" --socket="$SOCKET" --pid-file=
     --log-file="$T/log/munged.log" --seed-file="$T/munge/munged.seed" >"$T/log/munged.out" 2>&1 &
 PIDS+=($!)
 
-HOST=$(hostname -s)
+HOST=$(uname -n | cut -d. -f1)
 CPUS=$(nproc)
 MEM=$(awk '/MemTotal/ { print int($2 / 1024 / 2) }' /proc/meminfo)
 PORT=$((20000 + RANDOM % 20000))
@@ -182,7 +182,7 @@ render_id=$(echo "$out" | sed -n 's/^submitted job \([0-9]*\):.*/\1/p')
 stitch_id=$(echo "$out" | sed -n 's/.*then stitch job \([0-9]*\).*/\1/p')
 [ -n "$render_id" ] && [ -n "$stitch_id" ] || { say "FAILED: no job ids in: $out"; exit 1; }
 wait_jobs "$render_id,$stitch_id" 300
-tiles_wall=$(echo "$(date +%s.%N) - $start" | bc)
+tiles_wall=$(awk "BEGIN { printf \"%.1f\", $(date +%s.%N) - $start }")
 "$SHEEN" farm status tiles.farm
 if ! cmp -s spheres.tif whole.tif; then
     say "FAILED: the stitched frame differs from the whole render"
@@ -197,7 +197,7 @@ start=$(date +%s.%N)
 out=$("$SHEEN" farm submit spheres.rib --dir whole.farm --cores "$CPUS")
 id=$(echo "$out" | sed -n 's/^submitted job \([0-9]*\):.*/\1/p')
 wait_jobs "$id" 300
-whole_wall=$(echo "$(date +%s.%N) - $start" | bc)
+whole_wall=$(awk "BEGIN { printf \"%.1f\", $(date +%s.%N) - $start }")
 cmp -s spheres.tif whole.tif || { say "FAILED: the one-task render differs from the whole render"; exit 1; }
 say "one task of $CPUS cores: ${whole_wall}s on the cluster"
 
@@ -210,7 +210,7 @@ seq_id=$(echo "$out" | sed -n 's/^submitted job \([0-9]*\):.*/\1/p')
 killed=""
 for _ in $(seq 600); do
     state=$(squeue -h -j "${seq_id}_5" -o %T 2>/dev/null || true)
-    if [ "$state" = RUNNING ] && [ ! -e seq.06.tif ] && [ -s "seq.farm/logs/render-${seq_id}_5.log" -o -n "$(pgrep -f -- "--frames 6 " || true)" ]; then
+    if [ "$state" = RUNNING ] && [ ! -e seq.06.tif ]; then
         sleep 0.3
         if [ ! -e seq.06.tif ]; then
             scontrol requeue "${seq_id}_5"
