@@ -38,3 +38,9 @@ if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium chromium-driver
 fi
 cargo test --release -p sheen --test serve_browser -- --ignored
+
+# `sheen farm` on a real one-node Slurm cluster on localhost (about a
+# minute): installs Debian's slurm-wlm and munge with apt-get when they are
+# missing (as root, or through sudo), and skips with a message where it
+# cannot; stops every daemon it started.
+scripts/slurm_test.sh target/release/sheen

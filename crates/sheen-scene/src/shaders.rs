@@ -161,6 +161,13 @@ impl FileShaderLoader {
         self.cache.clear();
     }
 
+    /// The same loader keeping compiled shaders in `dir` instead (a farm's
+    /// shared cache, filled once before its tasks start).
+    pub fn with_cache_dir(mut self, dir: PathBuf) -> FileShaderLoader {
+        self.compiled = ShaderCache::on_disk(dir);
+        self
+    }
+
     /// The directories searched for `search_path`, in order, without
     /// repeats. `@`, the built-in default, is the `SHEEN_SHADERS`
     /// directories and then the standard shaders; a path without `@` ends

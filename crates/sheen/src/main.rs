@@ -6,9 +6,12 @@
 //! problem without rendering, `sheen info` describes a shader, `sheen lsp`
 //! answers an editor over the Language Server Protocol (the `lsp` module),
 //! `sheen serve` serves live look-dev to a browser (`sheen::serve`).
+//! `sheen stitch` joins tiles that `sheen render --tile` made, and `sheen
+//! farm` hands frames and tiles to a scheduler (the `farm` module).
 //! The exit status is 0 only when no error was reported (warnings do not
 //! count).
 
+mod farm;
 mod lsp;
 mod report;
 mod rib_format;
@@ -16,10 +19,10 @@ mod txmake;
 
 use clap::{Args, Parser, Subcommand};
 use report::StderrReporter;
-use sheen::{progress, resources, RenderSink};
-// The RI's C symbols, exported for `Procedural "DynamicLoad"` plug-ins (build.rs).
+use sheen::{progress, resources, tasks, tiles, RenderSink};
 use sheen_diag::{Diagnostic, Reporter, SourceMap};
 use sheen_reyes::RenderSettings;
+// The RI's C symbols, exported for `Procedural "DynamicLoad"` plug-ins (build.rs).
 use sheen_ri as _;
 use sheen_rsl::{CompileOptions, ShaderProgram};
 use sheen_scene::{FileShaderLoader, Frame, FrameSink, Scene, ShaderSource};
@@ -50,6 +53,21 @@ enum Command {
         /// Print counts and times of each render.
         #[arg(long)]
         stats: bool,
+        #[command(flatten)]
+        task: TaskFlags,
+    },
+    /// Join tiles made by `sheen render --tiles … --tile I` (or `--crop`)
+    /// into the images of their frames, byte for byte those a whole render
+    /// writes; refuses tiles that overlap, leave a gap or come from another
+    /// scene or other settings, writing nothing then.
+    Stitch {
+        #[arg(required = true, value_name = "TILES")]
+        tiles: Vec<PathBuf>,
+        /// Write the frame's first display here (its format by the
+        /// extension: .tif, .png, .exr), the others beside it. Without it,
+        /// every display goes where the whole render would write it.
+        #[arg(short, long, value_name = "FILE")]
+        output: Option<PathBuf>,
     },
     /// Compile shaders (.sl) or read scenes (.rib) and report every problem,
     /// rendering nothing.
@@ -100,6 +118,14 @@ enum Command {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true, value_name = "ARGS")]
         args: Vec<String>,
     },
+    /// Run a scene on a render farm: `submit` splits it into tasks (a
+    /// frame, or a frame's tile, each) and a stitch, and hands them to
+    /// Slurm or writes them as a task list; `status` and `cancel` follow
+    /// what was submitted.
+    Farm {
+        #[command(subcommand)]
+        action: FarmAction,
+    },
     /// Serve the Language Server Protocol on standard input and output, for
     /// editors: diagnostics as you type, hover, go-to-definition,
     /// completion and document symbols for `.sl` files.
@@ -116,6 +142,116 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+}
+
+#[derive(Subcommand)]
+enum FarmAction {
+    /// Plan a scene's render tasks and submit them (`--dry-run`: print the
+    /// files instead). Prints the job ids and where the plan is kept.
+    Submit {
+        scene: PathBuf,
+        /// Split each frame into COLUMNSxROWS tiles, one task each, and
+        /// stitch them when all are done.
+        #[arg(long, value_name = "CxR")]
+        tiles: Option<String>,
+        /// Only these frames (`FrameBegin` numbers): `1-10,12`.
+        #[arg(long, value_name = "LIST")]
+        frames: Option<String>,
+        /// `slurm` submits with sbatch; `list` only writes the plan as a
+        /// task list and command files for any other scheduler.
+        #[arg(long, default_value = "slurm")]
+        scheduler: String,
+        /// The farm directory: job files, logs, task results, the shared
+        /// shader cache (default: SCENE.farm in the current directory).
+        #[arg(long, value_name = "DIR")]
+        dir: Option<PathBuf>,
+        /// Print the files that would be written and submitted; do nothing.
+        #[arg(long)]
+        dry_run: bool,
+        /// Cores of each render task (default: from the task's samples).
+        #[arg(long)]
+        cores: Option<u32>,
+        /// Memory of each task in MB (default: estimated from the scene).
+        #[arg(long, value_name = "MB")]
+        mem: Option<u64>,
+        /// The Slurm partition to submit to.
+        #[arg(long)]
+        partition: Option<String>,
+        /// The Slurm time limit of each task (`--time`, such as 30:00).
+        #[arg(long)]
+        time: Option<String>,
+    },
+    /// How the tasks of a submitted scene are doing, and which failed.
+    Status {
+        /// The farm directory `submit` printed.
+        dir: PathBuf,
+    },
+    /// Cancel a submitted scene's jobs.
+    Cancel {
+        /// The farm directory `submit` printed.
+        dir: PathBuf,
+    },
+}
+
+/// What makes `sheen render` one task of a job split over frames or tiles.
+#[derive(Args)]
+struct TaskFlags {
+    /// Render only these frames (`FrameBegin` numbers): `3,10-20`. The
+    /// others are read but nothing in them is carried out.
+    #[arg(long, value_name = "LIST")]
+    frames: Option<String>,
+    /// Split each frame into COLUMNSxROWS tiles (with --tile).
+    #[arg(long, value_name = "CxR", requires = "tile")]
+    tiles: Option<String>,
+    /// Render tile I of --tiles (0 is the top left, numbered row by row)
+    /// into its own file, NAME[.fN].tileIofN.sheentile beside the frame's
+    /// first display NAME.
+    #[arg(long, value_name = "I", requires = "tiles")]
+    tile: Option<u32>,
+    /// Render the pixels `CropWindow X0 X1 Y0 Y1` selects (instead of the
+    /// scene's crop window) into their own file, like a tile.
+    #[arg(long, num_args = 4, value_names = ["X0", "X1", "Y0", "Y1"], conflicts_with = "tiles", allow_negative_numbers = true)]
+    crop: Option<Vec<f32>>,
+    /// Skip each frame or tile whose output already records the same
+    /// scene and settings (what a farm reruns is then done only once).
+    #[arg(long)]
+    resume: bool,
+}
+
+impl TaskFlags {
+    /// The region and frames asked for, or the reason they cannot be.
+    fn parse(&self) -> Result<(Option<tiles::Region>, Option<tiles::FrameSet>), String> {
+        let frames = self.frames.as_deref().map(tiles::FrameSet::parse).transpose()?;
+        let region = match (&self.tiles, self.tile, &self.crop) {
+            (Some(t), Some(index), _) => {
+                let tiling = tiles::Tiling::parse(t)?;
+                if index >= tiling.count() {
+                    return Err(format!(
+                        "--tile {index} is not one of the {} tiles of {t} (they are numbered 0 to {})",
+                        tiling.count(),
+                        tiling.count() - 1
+                    ));
+                }
+                Some(tiles::Region::Tile { tiling, index })
+            }
+            (_, _, Some(c)) => {
+                let w = [c[0], c[1], c[2], c[3]];
+                if !(w.iter().all(|v| (0.0..=1.0).contains(v)) && w[0] < w[1] && w[2] < w[3]) {
+                    return Err(format!(
+                        "--crop {} {} {} {}: give X0 < X1 and Y0 < Y1, fractions of the frame from 0 to 1",
+                        w[0], w[1], w[2], w[3]
+                    ));
+                }
+                Some(tiles::Region::Crop(w))
+            }
+            _ => None,
+        };
+        Ok((region, frames))
+    }
+
+    fn is_task(&self) -> bool {
+        self.frames.is_some() || self.tile.is_some() || self.crop.is_some() || self.resume
+    }
 }
 
 /// What a shader compiler takes on its command line besides the file.
@@ -146,10 +282,20 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let map = Arc::new(SourceMap::new());
     let (quiet, ok) = match cli.command {
-        Command::Render { file, threads, quiet, stats } => {
+        Command::Render { file, threads, quiet, stats, task } => {
             let reporter = StderrReporter::new(map.clone(), quiet);
-            render(&map, &reporter, &file, &progress::settings(threads, quiet), stats);
+            let settings = progress::settings(threads, quiet);
+            if task.is_task() {
+                render_task(&map, &reporter, &file, &settings, stats, &task);
+            } else {
+                render(&map, &reporter, &file, &settings, stats);
+            }
             (quiet, summary(&reporter, false))
+        }
+        Command::Stitch { tiles, output } => {
+            let reporter = StderrReporter::new(map.clone(), false);
+            tiles::stitch(&tiles, output.as_deref(), &reporter);
+            (false, summary(&reporter, false))
         }
         Command::Check { files, flags } => {
             let reporter = StderrReporter::new(map.clone(), false);
@@ -188,6 +334,40 @@ fn main() -> ExitCode {
             txmake::run(&reporter, &args);
             (false, summary(&reporter, false))
         }
+        Command::Farm { action } => {
+            let reporter = StderrReporter::new(map.clone(), false);
+            match action {
+                FarmAction::Submit {
+                    scene,
+                    tiles,
+                    frames,
+                    scheduler,
+                    dir,
+                    dry_run,
+                    cores,
+                    mem,
+                    partition,
+                    time,
+                } => {
+                    let options = farm::SubmitOptions {
+                        scene,
+                        tiles,
+                        frames,
+                        scheduler,
+                        dir,
+                        dry_run,
+                        cores,
+                        mem_mb: mem,
+                        partition,
+                        time,
+                    };
+                    farm::submit(&map, &reporter, &options);
+                }
+                FarmAction::Status { dir } => farm::status(&reporter, &dir),
+                FarmAction::Cancel { dir } => farm::cancel(&reporter, &dir),
+            }
+            (false, summary(&reporter, false))
+        }
         Command::Lsp => (true, lsp::run()),
         Command::Serve { file, port, threads } => (false, sheen::serve::run(&file, port, threads)),
     };
@@ -224,6 +404,86 @@ fn render(map: &SourceMap, reporter: &StderrReporter, file: &str, settings: &Ren
     let mut scene = Scene::new(map, reporter, &mut loader, &mut sink).with_resources(&mut textures);
     if read_rib(map, reporter, file, &mut scene) {
         scene.finish();
+    }
+}
+
+/// `sheen render` with task flags: the chosen frames, or one region of
+/// each as a tile, skipping what is already done with `--resume`.
+fn render_task(
+    map: &SourceMap,
+    reporter: &StderrReporter,
+    file: &str,
+    settings: &RenderSettings,
+    stats: bool,
+    flags: &TaskFlags,
+) {
+    let (region, frames) = match flags.parse() {
+        Ok(parsed) => parsed,
+        Err(e) => return reporter.report(Diagnostic::error(e)),
+    };
+    let bytes = if file == "-" {
+        let mut bytes = vec![];
+        std::io::stdin().read_to_end(&mut bytes).map(|_| bytes)
+    } else {
+        std::fs::read(file)
+    };
+    let bytes = match bytes {
+        Ok(b) => b,
+        Err(e) => return reporter.report(Diagnostic::error(format!("cannot read `{file}`: {e}"))),
+    };
+    let workdir = std::env::current_dir().unwrap_or_default();
+    let scene_name = if file == "-" { "<stdin>".to_string() } else { file.to_string() };
+    let task = tasks::Task {
+        scene: scene_name.clone(),
+        scene_hash: tiles::fingerprint(&bytes),
+        region,
+        resume: flags.resume,
+        workdir,
+    };
+    let mut loader = FileShaderLoader::from_env();
+    let mut sink = tasks::TaskSink { reporter, settings, stats, task: &task };
+    let mut textures = resources::TextureMaker;
+    let mut scene = Scene::new(map, reporter, &mut loader, &mut sink).with_resources(&mut textures);
+    let mut reader = sheen_rib::Reader::new();
+    if let Some(set) = frames.clone() {
+        reader = reader.only_frames(move |n| set.contains(n));
+    }
+    if file == "-" {
+        reader.read_bytes("<stdin>", &bytes, map, &mut scene, reporter);
+    } else {
+        // Read from the file again so archives it names are found beside it.
+        drop(bytes);
+        if reader.read_file(Path::new(file), map, &mut scene, reporter).is_none() {
+            return;
+        }
+    }
+    scene.finish();
+    if let Some(set) = frames {
+        let seen = reader.frames_seen();
+        if seen.is_empty() {
+            reporter.report(Diagnostic::error(format!(
+                "{scene_name} has no `FrameBegin`: --frames {set} chooses nothing in it"
+            )));
+        } else if !seen.iter().any(|&n| set.contains(n)) {
+            reporter.report(Diagnostic::error(format!(
+                "no frame of {scene_name} is numbered {set} (its frames: {})",
+                tiles::FrameSet::of(seen)
+            )));
+        } else {
+            let absent: Vec<String> = set
+                .0
+                .iter()
+                .filter(|(a, b)| a == b && !seen.contains(a))
+                .map(|(a, _)| a.to_string())
+                .collect();
+            if !absent.is_empty() {
+                reporter.report(Diagnostic::warning(format!(
+                    "{scene_name} has no frame {} (its frames: {})",
+                    absent.join(", "),
+                    tiles::FrameSet::of(seen)
+                )));
+            }
+        }
     }
 }
 

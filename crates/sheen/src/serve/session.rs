@@ -267,7 +267,7 @@ impl Session {
     ) -> Option<(RenderOutput, Vec<Message>)> {
         let loaded = self.loaded.as_ref()?;
         let settings =
-            RenderSettings { threads, progress: Some(progress), textures: Some(loaded.textures.clone()) };
+            RenderSettings { threads, progress: Some(progress), textures: Some(loaded.textures.clone()), region: None };
         let reporter = CollectingReporter::default();
         let output = sheen_reyes::render(&loaded.frame, &settings, &reporter);
         let mut seen = HashSet::new();
