@@ -59,7 +59,11 @@ pub(crate) fn render_outputs(
     stats: &mut RenderStats,
 ) -> Vec<PixelData> {
     let start = Instant::now();
-    let objects = objects(frame, setup, reporter);
+    let mut objects = objects(frame, setup, reporter);
+    let area_lights = crate::rays::area_lights(frame, &objects, setup);
+    if area_lights.iter().any(Option::is_some) {
+        objects.iter_mut().for_each(|o| o.set_area_lights(&area_lights));
+    }
     let motion: Vec<Movement> = objects.iter().map(|o| movement(o, frame)).collect();
     let reaches: Vec<Arc<Reach>> =
         objects.iter().zip(&motion).map(|(o, m)| Arc::new(reach(o, m, frame, setup, reporter))).collect();

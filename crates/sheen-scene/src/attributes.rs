@@ -115,7 +115,19 @@ impl Scene<'_> {
         ok
     }
 
-    /// `LightSource` and `AreaLightSource`: the light is made and turned on.
+    /// `Attribute "light" "shadows"`, when given: "on" (or a non-zero
+    /// number) or not.
+    pub(crate) fn shadows_attribute(&mut self) -> Option<bool> {
+        match self.attrs().user("light:shadows") {
+            Some(ParamValue::Strings(v)) => Some(v.first().is_some_and(|s| s == "on")),
+            Some(ParamValue::Floats(v)) => Some(v.first().is_some_and(|&f| f != 0.0)),
+            None => None,
+        }
+    }
+
+    /// `LightSource` and `AreaLightSource`: the light is made and turned
+    /// on. Its index in the frame's (or the outer) lights, unless its
+    /// shader could not be had.
     pub(crate) fn add_light(
         &mut self,
         request: &str,
@@ -123,19 +135,15 @@ impl Scene<'_> {
         handle: Handle,
         params: &ParamList,
         at: Loc,
-    ) {
+    ) -> Option<u32> {
         let handle = handle.to_string();
         let Some(shader) = self.shader(request, ShaderKind::Light, name, params, at) else {
             self.failed_handles.insert(handle);
-            return;
+            return None;
         };
         self.failed_handles.remove(&handle);
-        let shadows = match self.attrs().user("light:shadows") {
-            Some(ParamValue::Strings(v)) => v.first().is_some_and(|s| s == "on"),
-            Some(ParamValue::Floats(v)) => v.first().is_some_and(|&f| f != 0.0),
-            None => false,
-        };
-        let light = LightInstance { handle: handle.clone(), shader, shadows };
+        let shadows = self.shadows_attribute().unwrap_or(false);
+        let light = LightInstance { handle: handle.clone(), shader, shadows, area_samples: None };
         let index = match &mut self.world {
             Some(w) => {
                 w.frame.lights.push(light);
@@ -151,6 +159,7 @@ impl Scene<'_> {
             }
         };
         self.set_light(index, true);
+        Some(index)
     }
 
     pub(crate) fn switch_light(&mut self, handle: Handle, on: bool, at: Loc) {

@@ -274,7 +274,13 @@ pub struct LightInstance {
     pub shader: Arc<ShaderInstance>,
     /// `Attribute "light" "shadows" ["on"]` when the light was declared
     /// (BMRT, 3Delight, Aqsis): its shadows are traced automatically.
+    /// An area light's samples are shadowed unless the attribute is "off".
     pub shadows: bool,
+    /// `Some(n)` for an `AreaLightSource` with geometry after it in its
+    /// attribute block (the primitives whose [`Attributes::area_light`] is
+    /// this light): the light is sampled at n points of that geometry per
+    /// shading point. `None`: the light is at the origin of its space.
+    pub area_samples: Option<u32>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -312,6 +318,9 @@ pub struct Attributes {
     pub atmosphere: Option<Arc<ShaderInstance>>,
     /// Indices into [`Frame::lights`] of the lights that are on, ascending.
     pub lights: Vec<u32>,
+    /// The area light (index into [`Frame::lights`]) whose geometry the
+    /// primitive is: the `AreaLightSource` current in its attribute block.
+    pub area_light: Option<u32>,
     /// Micropolygon area in pixels; never below [`MIN_SHADING_RATE`] from RIB.
     pub shading_rate: f32,
     pub shading_interpolation: ShadingInterpolation,
@@ -356,6 +365,7 @@ impl Default for Attributes {
             displacement: None,
             atmosphere: None,
             lights: vec![],
+            area_light: None,
             shading_rate: 1.0,
             shading_interpolation: ShadingInterpolation::Constant,
             sides: 2,

@@ -21,6 +21,7 @@
 //! request's location, and the scene carries on as RenderMan would. Nothing
 //! here prints, panics or renders.
 
+mod area_lights;
 mod attributes;
 mod cond;
 pub mod frame;

@@ -192,6 +192,7 @@ impl Scene<'_> {
     }
 
     fn push_primitive(&mut self, geometry: Geometry, deformation_keys: Vec<(f32, Geometry)>, source: Span) {
+        self.note_area_geometry();
         let primitive = Primitive {
             geometry,
             attributes: self.state.attributes.clone(),

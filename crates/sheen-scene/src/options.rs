@@ -46,6 +46,7 @@ impl Scene<'_> {
                 handle: l.handle.clone(),
                 shader: to_world(&l.shader),
                 shadows: l.shadows,
+                area_samples: l.area_samples,
             })
             .collect();
         let spaces = self.outer_spaces.iter().map(|(n, m)| (n.clone(), *m * camera_to_world)).collect();
@@ -75,6 +76,7 @@ impl Scene<'_> {
             handles: HashMap::new(),
             objects: HashMap::new(),
             archives: HashMap::new(),
+            area_lights: Vec::new(),
         });
         self.state.ctm = Matrix::IDENTITY;
         self.state.ctm_keys.clear();

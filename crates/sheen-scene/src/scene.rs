@@ -130,6 +130,8 @@ pub(crate) struct World {
     /// Objects and inline archives defined in this world block.
     pub objects: HashMap<String, Recording>,
     pub archives: HashMap<String, Recording>,
+    /// The area lights declared in this world block.
+    pub area_lights: Vec<crate::area_lights::PendingAreaLight>,
 }
 
 /// The RenderMan Interface state machine. Feed it requests through [`Ri`]
@@ -456,8 +458,12 @@ impl<'a> Scene<'a> {
                 self.state.ctm = b.state.ctm;
                 self.state.ctm_keys = b.state.ctm_keys;
             }
-            BlockKind::Attribute | BlockKind::Solid | BlockKind::Barrier => self.state = b.state,
+            BlockKind::Attribute | BlockKind::Solid | BlockKind::Barrier => {
+                self.leave_area_light(b.state.attributes.area_light);
+                self.state = b.state;
+            }
             BlockKind::World => {
+                self.leave_area_light(None);
                 if let Some(world) = self.world.take() {
                     if !self.options.null_hider {
                         self.sink.frame(world.frame);
@@ -883,11 +889,11 @@ impl Ri for Scene<'_> {
         }
     }
 
-    /// Area lights are lit as the light shader alone says (rib.md §7.3:
-    /// without area-light support it behaves as `LightSource`).
+    /// A light whose geometry is the primitives after it in its attribute
+    /// block (`area_lights.rs`).
     fn area_light_source(&mut self, name: &str, handle: Handle, params: &ParamList, at: Loc) {
         if self.attribute_sample("AreaLightSource", at) {
-            self.add_light("AreaLightSource", name, handle, params, at);
+            self.add_area_light(name, handle, params, at);
         }
     }
 

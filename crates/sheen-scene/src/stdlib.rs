@@ -7,6 +7,7 @@ pub const STANDARD_SHADERS: &[(&str, &str)] = &[
     ("ambientlight", include_str!("../../../shaders/ambientlight.sl")),
     ("ambientocclusion", include_str!("../../../shaders/ambientocclusion.sl")),
     ("anisotropic", include_str!("../../../shaders/anisotropic.sl")),
+    ("arealight", include_str!("../../../shaders/arealight.sl")),
     ("background", include_str!("../../../shaders/background.sl")),
     ("biaseddiffuse", include_str!("../../../shaders/biaseddiffuse.sl")),
     ("bumpy", include_str!("../../../shaders/bumpy.sl")),

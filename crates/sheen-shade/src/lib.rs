@@ -10,6 +10,7 @@
 //! on it. A shader's runtime problems (division by zero, a runaway loop) are
 //! warnings through the [`Reporter`] with a defined result, never a panic.
 
+mod area;
 mod exec;
 mod finite;
 mod grid;
@@ -20,6 +21,7 @@ mod mask;
 mod rays;
 mod regs;
 
+pub use area::{AreaLight, LightPoint, DEFAULT_AREA_SAMPLES, MAX_AREA_SAMPLES};
 pub use finite::NonFiniteTally;
 
 /// What the renderer sets [`ShadingEnv::least_region_pixels`] to: half a
@@ -34,6 +36,7 @@ pub use rays::{
     RayTracer, TraceSettings, Want,
 };
 
+use area::SamplePlanes;
 use exec::{Exec, LitSurface};
 use lights::{LightResult, ParamSnapshot};
 use mask::MaskStack;
@@ -129,6 +132,10 @@ pub struct GridShaders<'a> {
     /// Per light, whether its shadows are traced automatically
     /// (`Attribute "light" "shadows" "on"`); empty: none are.
     pub shadowed_lights: &'a [bool],
+    /// Per light, the surface of an area light (`AreaLightSource` with
+    /// geometry), whose shader then runs once per sample point on it;
+    /// empty or `None`: the light is not an area light.
+    pub area_lights: &'a [Option<Arc<AreaLight>>],
 }
 
 /// What a grid's primitive contributes to shading besides its points.
@@ -172,7 +179,13 @@ enum Role<'g> {
     /// Surface, displacement or volume: the grid's globals are the shader's.
     OnGrid,
     /// A light lighting the grid's points.
-    Light { surface_p: &'g [f32], surface_n: &'g [f32], out: &'g mut LightResult },
+    /// With `area`: an area light's sample, the light-surface globals.
+    Light {
+        surface_p: &'g [f32],
+        surface_n: &'g [f32],
+        out: &'g mut LightResult,
+        area: Option<&'g SamplePlanes>,
+    },
 }
 
 /// Per-thread scratch memory for shading, reused from grid to grid so that
@@ -214,6 +227,8 @@ pub struct ShadingContext {
     undisplaced: Vec<f32>,
     /// One ray level down, made when a shader first fires a ray.
     nested: Option<Box<NestedShading>>,
+    /// An area light's sample points for the grid being lit.
+    area_planes: SamplePlanes,
 }
 
 /// A shader output parameter whose values are kept after shading (for an
@@ -404,8 +419,16 @@ impl ShadingContext {
             // The result keeps its memory from grid to grid.
             let mut result = std::mem::take(&mut self.lights[k]);
             result.clear();
-            let role = Role::Light { surface_p: &p, surface_n: &nrm, out: &mut result };
-            self.run(env, object, light, grid, shaders, role);
+            let area = shaders.area_lights.get(k).and_then(Option::as_deref);
+            match area.filter(|a| !a.is_empty() && light.program.code.has_illuminate) {
+                Some(area) => {
+                    self.run_area_light(env, object, light, area, k, grid, shaders, &p, &nrm, &mut result)
+                }
+                None => {
+                    let role = Role::Light { surface_p: &p, surface_n: &nrm, out: &mut result, area: None };
+                    self.run(env, object, light, grid, shaders, role);
+                }
+            }
             let code = &light.program.code;
             let regs = &self.regs;
             let flag = |name: &str| -> f32 {
@@ -435,15 +458,67 @@ impl ShadingContext {
                 }
             } else if shaders.shadowed_lights.get(k).copied().unwrap_or(false) && env.tracer.is_some() {
                 let nested = self.nested.get_or_insert_with(Default::default);
-                for c in result.contributions_mut() {
-                    library::shadow_contribution(env, &self.ray, &object.trace, nested, &p, c);
-                }
+                library::shadow_contributions(
+                    env,
+                    &self.ray,
+                    &object.trace,
+                    nested,
+                    &p,
+                    result.contributions_mut(),
+                );
             }
             self.lights[k] = result;
         }
         self.lights_used = shaders.lights.len();
         grid.put_plane(Global::P, p);
         grid.put_plane(Global::N, nrm);
+    }
+
+    /// Runs area light `light` (number `index` of the grid's lights) once
+    /// per sample: each run sees, at every point of the grid, its own
+    /// point on the light's surface as P, N, u, v, … (raytrace.md §5.3),
+    /// drawn from the point's stratified pattern (seeded by the point's
+    /// position and the light, so images do not depend on threads). Every
+    /// contribution's Cl is then divided by the number of samples, so
+    /// `illuminance` sees each sample as its own light, the samples
+    /// together as the light's average over its surface.
+    #[allow(clippy::too_many_arguments)]
+    fn run_area_light(
+        &mut self,
+        env: &ShadingEnv,
+        object: &ObjectInfo,
+        light: &ShaderBinding,
+        area: &AreaLight,
+        index: usize,
+        grid: &mut Grid,
+        shaders: &GridShaders,
+        p: &[f32],
+        nrm: &[f32],
+        result: &mut LightResult,
+    ) {
+        let n = grid.len();
+        let mut planes = std::mem::take(&mut self.area_planes);
+        planes.resize(n);
+        planes.seeds.clear();
+        let call = 0x41_7265_u32 ^ (index as u32).wrapping_mul(0x9e37_79b9);
+        planes
+            .seeds
+            .extend((0..n).map(|i| library::point_seed(Vec3::new(p[i], p[n + i], p[2 * n + i]), call)));
+        for sample in 0..area.samples {
+            for i in 0..n {
+                let (x1, x2) = library::sample2(sample, planes.seeds[i]);
+                if let Some(lp) = area.sample(x1, x2) {
+                    planes.set(i, n, &lp);
+                }
+            }
+            let role = Role::Light { surface_p: p, surface_n: nrm, out: &mut *result, area: Some(&planes) };
+            self.run(env, object, light, grid, shaders, role);
+        }
+        let scale = 1.0 / area.samples as f32;
+        for c in result.contributions_mut() {
+            c.cl.iter_mut().for_each(|v| *v *= scale);
+        }
+        self.area_planes = planes;
     }
 
     /// Runs one shader over the grid.
@@ -556,6 +631,23 @@ impl ShadingContext {
                         };
                         rf.f[r].copy_from_slice(src);
                     }
+                    // An area light's sample: its point on the light's
+                    // surface.
+                    g if matches!(role, Role::Light { area: Some(_), .. })
+                        && area_plane(&role, g).is_some() =>
+                    {
+                        let src = area_plane(&role, g).unwrap_or(&[]);
+                        let dst = &mut rf.f[r];
+                        if src.len() == dst.len() {
+                            dst.copy_from_slice(src);
+                        } else {
+                            // A uniform register: the first point's value.
+                            let comps = src.len() / n.max(1);
+                            for c in 0..comps.min(dst.len()) {
+                                dst[c] = src[c * n];
+                            }
+                        }
+                    }
                     GlobalVar::P => {
                         // A non-area light sits at the origin of its space.
                         for c in 0..3 {
@@ -588,7 +680,7 @@ impl ShadingContext {
         }
         let on_grid = matches!(role, Role::OnGrid);
         let (lit, light_out) = match &mut role {
-            Role::Light { surface_p, surface_n, out } => {
+            Role::Light { surface_p, surface_n, out, .. } => {
                 (Some(LitSurface { p: surface_p, n: surface_n }), Some(&mut **out))
             }
             Role::OnGrid => (None, None),
@@ -657,6 +749,14 @@ impl ShadingContext {
         let old = std::mem::replace(&mut self.regs, regs);
         self.pooled.push((self.regs_of, old));
         self.regs_of = key;
+    }
+}
+
+/// The plane of light-surface global `g` an area light's sample gives.
+fn area_plane<'r>(role: &'r Role, g: GlobalVar) -> Option<&'r [f32]> {
+    match role {
+        Role::Light { area: Some(a), .. } => a.plane(g),
+        _ => None,
     }
 }
 

@@ -35,6 +35,9 @@ pub(crate) struct Object<'f> {
     lights: Vec<ShaderBinding<'f>>,
     /// Per light of `lights`, whether its shadows are traced.
     shadowed: Vec<bool>,
+    /// Per light of `lights`, its surface when it is an area light (set by
+    /// [`Object::set_area_lights`]).
+    area: Vec<Option<Arc<sheen_shade::AreaLight>>>,
     /// What rays see of the primitive.
     pub rays: RayVisibility,
     /// What could not be understood of its ray attributes.
@@ -82,6 +85,7 @@ impl<'f> Object<'f> {
             orthographic: !matches!(frame.camera.projection, sheen_scene::Projection::Perspective { .. }),
             scale: Scale::of(frame),
             shadowed: lights.iter().map(|light| light.shadows).collect(),
+            area: vec![],
             lights: lights.iter().map(|light| binding(&light.shader)).collect(),
             rays,
             ray_problems,
@@ -109,7 +113,21 @@ impl<'f> Object<'f> {
             atmosphere: a.atmosphere.as_deref().map(binding),
             lights: &self.lights,
             shadowed_lights: &self.shadowed,
+            area_lights: &self.area,
         }
+    }
+
+    /// Gives the object's lights their surfaces: `frame_lights` holds,
+    /// per light of the frame, the surface of an area light.
+    pub(crate) fn set_area_lights(&mut self, frame_lights: &[Option<Arc<sheen_shade::AreaLight>>]) {
+        let a = &self.primitive.attributes;
+        // The same lights as `lights`: those the frame has.
+        self.area = a
+            .lights
+            .iter()
+            .filter(|&&i| (i as usize) < frame_lights.len())
+            .map(|&i| frame_lights[i as usize].clone())
+            .collect();
     }
 
     /// The surfaces the primitive starts as; `Err` when it cannot be

@@ -8,8 +8,11 @@
 //! semi-transparent hits are looked through front to back (raytrace.md
 //! §4.2). Answers depend only on the rays, never on threads.
 
+mod area;
 mod build;
 mod hits;
+
+pub(crate) use area::area_lights;
 
 use crate::dice::bounds::Reach;
 use crate::pipeline::Movement;

@@ -21,7 +21,8 @@ mod texture;
 
 pub(crate) use derivs::{recompute_ng, Degenerate};
 pub(crate) use gather::{GatherStack, GatherStep};
-pub(crate) use raytrace::shadow_contribution;
+pub(crate) use rays::{point_seed, sample2};
+pub(crate) use raytrace::shadow_contributions;
 
 use crate::exec::Exec;
 use crate::lanes::{self, Plane};

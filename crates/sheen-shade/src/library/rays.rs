@@ -189,7 +189,7 @@ pub(super) fn sample_count(ex: &mut Exec, asked: f32, what: &str) -> u32 {
 /// A hash of one shading point's identity — its position, the call and
 /// how often the call has run — that seeds its sample pattern.
 #[inline]
-pub(super) fn point_seed(p: Vec3, call: u32) -> u32 {
+pub(crate) fn point_seed(p: Vec3, call: u32) -> u32 {
     let mut h = 0x9e37_79b9u32 ^ call.wrapping_mul(0x85eb_ca6b);
     for v in [p.x, p.y, p.z] {
         h = mix(h ^ v.to_bits());
@@ -210,7 +210,7 @@ fn mix(mut h: u32) -> u32 {
 /// (0, 2)-sequence: any power-of-two run of samples is stratified), its
 /// digits scrambled by the point's seed so neighbours do not alias.
 #[inline]
-pub(super) fn sample2(k: u32, seed: u32) -> (f32, f32) {
+pub(crate) fn sample2(k: u32, seed: u32) -> (f32, f32) {
     let x = k.reverse_bits();
     let (mut y, mut v, mut i) = (0u32, 1u32 << 31, k);
     while i != 0 {

@@ -899,57 +899,62 @@ pub(super) fn shadow_traced(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: 
     rf.put(dst, d);
 }
 
-/// A light's contribution dimmed by the geometry between each lit point
-/// and the light (`Attribute "light" "shadows" "on"`): Cl ·= transmission
-/// from Ps toward the light (`Ps − L`, or far along −L from a `solar`
-/// block).
-pub(crate) fn shadow_contribution(
+/// Most shadow rays handed to the tracer at once by
+/// [`shadow_contributions`] (an area light's samples over a grid are many
+/// contributions; their rays go in batches of about this many).
+const SHADOW_BATCH: usize = 1 << 16;
+
+/// A light's contributions dimmed by the geometry between each lit point
+/// and the light (`Attribute "light" "shadows" "on"`, and every sample of
+/// an area light): Cl ·= transmission from Ps toward the light (`Ps − L`,
+/// or far along −L from a `solar` block). The rays of all the
+/// contributions are traced together, in batches.
+pub(crate) fn shadow_contributions(
     env: &ShadingEnv,
     from: &crate::RayContext,
     trace: &crate::TraceSettings,
     nested: &mut crate::NestedShading,
     surface_p: &[f32],
-    c: &mut Contribution,
+    cs: &mut [Contribution],
 ) {
     let Some(tracer) = env.tracer else { return };
     if !from.depth.allows(RayKind::Transmission, env.max_ray_depth) {
         return;
     }
-    let n = c.lit.len();
-    if surface_p.len() < 3 * n || c.l.len() < 3 * n || c.cl.len() < 3 * n {
-        return;
-    }
     let mut rays = std::mem::take(&mut nested.rays);
     let mut owners = std::mem::take(&mut nested.owners);
     let mut answers = std::mem::take(&mut nested.answers);
-    rays.clear();
-    owners.clear();
     let extent = tracer.scene_extent();
-    let at = |v: &[f32], i: usize| Vec3::new(v[i], v[n + i], v[2 * n + i]);
-    for i in (0..n).filter(|&i| c.lit[i]) {
-        let (ps, l) = (at(surface_p, i), at(&c.l, i));
-        let cl = at(&c.cl, i);
-        if cl == Vec3::ZERO {
+    let mut next = 0;
+    while next < cs.len() {
+        // Contributions [first, next) make this batch.
+        let first = next;
+        rays.clear();
+        owners.clear();
+        while next < cs.len()
+            && next - first < 1 << 12
+            && (rays.is_empty() || rays.len() + cs[next].lit.len() <= SHADOW_BATCH)
+        {
+            let c = &cs[next];
+            let n = c.lit.len();
+            if surface_p.len() >= 3 * n && c.l.len() >= 3 * n && c.cl.len() >= 3 * n {
+                shadow_rays(
+                    c,
+                    surface_p,
+                    extent,
+                    trace.bias,
+                    from.time,
+                    (next - first) as u32,
+                    &mut rays,
+                    &mut owners,
+                );
+            }
+            next += 1;
+        }
+        if rays.is_empty() {
             continue;
         }
-        let (dir, dist) =
-            if c.solar { (unit_or(-l, Vec3::ZERO), extent) } else { (unit_or(-l, Vec3::ZERO), l.length()) };
-        if dir == Vec3::ZERO || !dist.is_finite() || !ps.x.is_finite() {
-            continue;
-        }
-        rays.push(Ray {
-            origin: ps,
-            dir,
-            tmin: trace.bias,
-            tmax: dist - trace.bias,
-            time: from.time,
-            width: 0.0,
-            spread: 0.0,
-        });
-        owners.push(i as u32);
-    }
-    answers.reset(rays.len(), &[]);
-    if !rays.is_empty() {
+        answers.reset(rays.len(), &[]);
         let query = crate::RayQuery {
             kind: RayKind::Transmission,
             rays: &rays,
@@ -962,8 +967,9 @@ pub(crate) fn shadow_contribution(
             env,
         };
         tracer.trace(&query, nested, &mut answers);
-        for (j, &i) in owners.iter().enumerate() {
-            let i = i as usize;
+        for (j, &owner) in owners.iter().enumerate() {
+            let c = &mut cs[first + (owner >> 20) as usize];
+            let (i, n) = ((owner & 0xf_ffff) as usize, c.lit.len());
             let op = answers.opacity[j];
             for k in 0..3 {
                 c.cl[k * n + i] *= 1.0 - op[k];
@@ -973,6 +979,38 @@ pub(crate) fn shadow_contribution(
     nested.rays = rays;
     nested.owners = owners;
     nested.answers = answers;
+}
+
+/// The shadow rays of one contribution's lit points with some light,
+/// each owned by `which << 20 | point` (a grid has fewer than 2²⁰
+/// points, a batch fewer than 2¹² contributions).
+#[allow(clippy::too_many_arguments)]
+fn shadow_rays(
+    c: &Contribution,
+    surface_p: &[f32],
+    extent: f32,
+    bias: f32,
+    time: f32,
+    which: u32,
+    rays: &mut Vec<Ray>,
+    owners: &mut Vec<u32>,
+) {
+    let n = c.lit.len();
+    let at = |v: &[f32], i: usize| Vec3::new(v[i], v[n + i], v[2 * n + i]);
+    for i in (0..n).filter(|&i| c.lit[i]) {
+        let (ps, l) = (at(surface_p, i), at(&c.l, i));
+        let cl = at(&c.cl, i);
+        if cl == Vec3::ZERO {
+            continue;
+        }
+        let (dir, dist) =
+            if c.solar { (unit_or(-l, Vec3::ZERO), extent) } else { (unit_or(-l, Vec3::ZERO), l.length()) };
+        if dir == Vec3::ZERO || !dist.is_finite() || !ps.x.is_finite() {
+            continue;
+        }
+        rays.push(Ray { origin: ps, dir, tmin: bias, tmax: dist - bias, time, width: 0.0, spread: 0.0 });
+        owners.push(which << 20 | i as u32);
+    }
 }
 
 /// `rayinfo(name, output v)`: about the ray that led to this shading —

@@ -174,6 +174,7 @@ fn displacement_and_atmosphere_of_the_same_grid() {
         atmosphere: Some(binding(&atmo, &[])),
         lights: &[],
         shadowed_lights: &[],
+        area_lights: &[],
     };
     let mut g = grid4();
     assert!(shade_with(&mut g, &shaders).is_empty());

@@ -132,6 +132,7 @@ pub fn run(grid: &mut Grid, setup: &Setup) -> Vec<String> {
         atmosphere: setup.atmosphere.map(Inst::binding),
         lights: &lights,
         shadowed_lights: &[],
+        area_lights: &[],
     };
     ShadingContext::new().shade(&env, &object, grid, &shaders);
     reporter.take().into_iter().map(|d| d.message).collect()
