@@ -122,11 +122,12 @@ impl Scene<'_> {
 
     /// A sample count as asked (`what` names where), made sane.
     fn sample_count(&self, asked: Option<f32>, what: &str, span: Span) -> u32 {
+        let shown = |v: f32| if v.abs() >= 1e6 { format!("{v:e}") } else { format!("{v}") };
         match asked {
             Some(v) if v.is_finite() && (1.0..=MAX_SAMPLES as f32).contains(&v.floor()) => v.floor() as u32,
             Some(v) if v.is_finite() && v > MAX_SAMPLES as f32 => {
                 self.warn(
-                    format!("{what} asks for {v} samples a point; an area light takes at most {MAX_SAMPLES}, so {MAX_SAMPLES} are used"),
+                    format!("{what} asks for {} samples a point; an area light takes at most {MAX_SAMPLES}, so {MAX_SAMPLES} are used", shown(v)),
                     span,
                 );
                 MAX_SAMPLES
