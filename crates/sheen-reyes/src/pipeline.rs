@@ -60,7 +60,7 @@ pub(crate) fn render_outputs(
 ) -> Vec<PixelData> {
     let start = Instant::now();
     let mut objects = objects(frame, setup, reporter);
-    let area_lights = crate::rays::area_lights(frame, &objects, setup);
+    let area_lights = crate::rays::area_lights(frame, &objects, setup, reporter);
     if area_lights.iter().any(Option::is_some) {
         objects.iter_mut().for_each(|o| o.set_area_lights(&area_lights));
     }

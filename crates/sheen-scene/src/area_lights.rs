@@ -55,17 +55,16 @@ impl Scene<'_> {
         };
         let shadows = self.shadows_attribute();
         let Some(index) = self.add_light("AreaLightSource", name, handle, &passed, at) else { return };
-        let samples = match &asked {
-            Some((key, value, span)) => self.sample_count(*value, &format!("`\"{key}\"`"), *span),
-            None => match {
-                let a = &self.state.attributes;
-                a.user("light:nsamples").or(a.user("light:samples")).cloned()
-            } {
-                Some(ParamValue::Floats(v)) => {
-                    self.sample_count(v.first().copied(), "`Attribute \"light\" \"nsamples\"`", at.request)
-                }
-                _ => DEFAULT_SAMPLES,
-            },
+        let attribute = {
+            let a = &self.state.attributes;
+            a.user("light:nsamples").or(a.user("light:samples")).cloned()
+        };
+        let samples = match (&asked, attribute) {
+            (Some((key, value, span)), _) => self.sample_count(*value, &format!("`\"{key}\"`"), *span),
+            (None, Some(ParamValue::Floats(v))) => {
+                self.sample_count(v.first().copied(), "`Attribute \"light\" \"nsamples\"`", at.request)
+            }
+            (None, _) => DEFAULT_SAMPLES,
         };
         // A shader that declares "samples" gets the value as well.
         if let Some((key, ..)) = &asked {

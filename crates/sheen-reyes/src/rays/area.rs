@@ -5,12 +5,13 @@
 //! points from. The dicing is measured against the light's own size, not
 //! the screen: a light off screen or seen edge-on is as finely made as one
 //! in view (about 64 micropolygons across the light's extent; flat faces
-//! as they are), so its area, and so its shading, does not depend on the
+//! as they are; at most 2²⁰ micropolygons a light), so its area, and so its shading, does not depend on the
 //! camera. The grids are in camera space at shutter open.
 
 use crate::dice::surface::{Surface, View};
 use crate::primitives::object::Object;
 use crate::setup::FrameSetup;
+use sheen_diag::{Diagnostic, Reporter};
 use sheen_scene::Frame;
 use sheen_shade::{AreaLight, Grid};
 use std::sync::Arc;
@@ -19,6 +20,9 @@ use std::sync::Arc;
 const LIGHT_DIVISIONS: f32 = 64.0;
 /// Most micropolygons in one grid of a light's surface.
 const LIGHT_GRID: usize = 4096;
+/// Most micropolygons of one light (about 80 MB): the geometry beyond is
+/// left out, with a warning.
+const LIGHT_QUADS: usize = 1 << 20;
 /// Most splits of one light's pieces, and of one lineage.
 const LIGHT_SPLITS: u32 = 1 << 16;
 const LIGHT_SPLIT_DEPTH: u32 = 40;
@@ -29,6 +33,7 @@ pub(crate) fn area_lights(
     frame: &Frame,
     objects: &[Object],
     setup: &FrameSetup,
+    reporter: &dyn Reporter,
 ) -> Vec<Option<Arc<AreaLight>>> {
     frame
         .lights
@@ -61,9 +66,10 @@ pub(crate) fn area_lights(
                 sqrt_rate: extent / LIGHT_DIVISIONS,
                 grid_size: LIGHT_GRID,
             };
-            let mut light = AreaLight::new(samples);
+            let mut area = AreaLight::new(samples);
             let mut grid = Grid::default();
             let mut budget = LIGHT_SPLITS;
+            let mut quads_left = LIGHT_QUADS;
             let mut stack: Vec<(Box<dyn Surface>, f32, u32)> =
                 surfaces.into_iter().rev().map(|(s, orientation)| (s, orientation, 0)).collect();
             while let Some((piece, orientation, depth)) = stack.pop() {
@@ -80,10 +86,25 @@ pub(crate) fn area_lights(
                 };
                 if fits || depth >= LIGHT_SPLIT_DEPTH || budget == 0 {
                     let (nu, nv) = (nu.clamp(1, LIGHT_GRID), nv.clamp(1, (LIGHT_GRID / nu.max(1)).max(1)));
+                    if nu * nv > quads_left {
+                        if quads_left > 0 {
+                            quads_left = 0;
+                            let d = Diagnostic::warning(format!(
+                                "the geometry of area light `{}` (handle {}) has more than {LIGHT_QUADS} micropolygons; it shines from the first of them only",
+                                light.shader.program.name, light.handle
+                            ));
+                            reporter.report(match light.shader.source {
+                                Some(span) => d.at(span),
+                                None => d,
+                            });
+                        }
+                        continue;
+                    }
+                    quads_left -= nu * nv;
                     grid.reset(nu + 1, nv + 1);
                     piece.dice(nu, nv, orientation, &mut grid);
                     piece.finish(&mut grid);
-                    light.add_grid(&grid);
+                    area.add_grid(&grid);
                     continue;
                 }
                 budget -= 1;
@@ -91,7 +112,7 @@ pub(crate) fn area_lights(
                 stack.push((b, orientation, depth + 1));
                 stack.push((a, orientation, depth + 1));
             }
-            (!light.is_empty()).then(|| Arc::new(light))
+            (!area.is_empty()).then(|| Arc::new(area))
         })
         .collect()
 }
