@@ -120,6 +120,7 @@ fn layer_grid(layer: usize, shift: Option<[f32; 2]>) -> ShadedGrid {
         key: layer as u32,
         motion,
         trim: None,
+        solid: None,
     }
 }
 

@@ -31,6 +31,7 @@ use crate::dice::surface::Surface;
 use crate::hider::filter::{Reconstruction, Samples};
 use crate::hider::grid::{facing_away, Bust, ShadedGrid};
 use crate::hider::sampler::{BucketSampler, DepthFilter, SampleOutputs};
+use crate::hider::solids::SolidTree;
 use crate::output::{Channel, Outputs};
 use crate::primitives::object::Object;
 use crate::rays::SceneTracer;
@@ -67,9 +68,15 @@ pub(crate) fn render_outputs(
     stats.split_time = start.elapsed();
     stats.primitives = objects.len();
 
+    // Constructive solid geometry: the tree of solids, and the primitive
+    // solid each object bounds (none for most).
+    let solids = SolidTree::new(&frame.solids).map(Arc::new);
+    let solid_of: Vec<Option<u32>> =
+        objects.iter().map(|o| solids.as_ref().and_then(|t| t.member(o.primitive.solid))).collect();
+
     let start = Instant::now();
     let layout = Layout::new(setup);
-    let stream = Stream::new(&layout, jobs, setup);
+    let stream = Stream::new(&layout, jobs, setup, &solid_of);
     let camera = &setup.camera;
     let options = frame.options.queryable();
     let textures = sheen_tex::TextureCache::new(sheen_tex::CacheOptions {
@@ -100,7 +107,8 @@ pub(crate) fn render_outputs(
     let tracer = SceneTracer::new(frame, &objects, &motion, &reaches, setup, &unlit);
     let env = ShadingEnv { tracer: Some(&tracer), ..unlit };
     let trace_setup = t0.elapsed();
-    let shader = Shader { objects: &objects, motion: &motion, env: &env, setup, outputs };
+    let shader =
+        Shader { objects: &objects, motion: &motion, env: &env, setup, outputs, solid_of: &solid_of };
     let sample_outputs = SampleOutputs {
         shutter: setup.samples.motion.then_some(setup.shutter),
         depth: outputs.needs_depth,
@@ -140,6 +148,7 @@ pub(crate) fn render_outputs(
     let finished = std::sync::Mutex::new((images, 0usize));
     (0..threads).into_par_iter().with_max_len(1).for_each(|thread| {
         let mut work = BucketWork::default();
+        work.sampler.solids = solids.clone();
         let mut shading = ShadingWork::new(outputs);
         let deal = &deal;
         let buckets = (0..layout.rows)
@@ -499,6 +508,9 @@ struct Slot {
     needed: AtomicI32,
     /// Shading left a grid that some bucket it reaches can see.
     kept: AtomicBool,
+    /// It is a surface of constructive solid geometry: never passed over as
+    /// hidden (the sampler needs every crossing of a solid).
+    solid: bool,
 }
 
 enum State {
@@ -521,7 +533,7 @@ struct Counts {
 }
 
 impl Stream {
-    fn new(layout: &Layout, jobs: Vec<DiceJob>, setup: &FrameSetup) -> Stream {
+    fn new(layout: &Layout, jobs: Vec<DiceJob>, setup: &FrameSetup, solid_of: &[Option<u32>]) -> Stream {
         let mut lists = vec![vec![]; layout.count()];
         let slots: Vec<Slot> = jobs
             .into_iter()
@@ -540,6 +552,7 @@ impl Stream {
                 }
                 Slot {
                     near: job.surface.bound().min.z,
+                    solid: solid_of.get(job.object).is_some_and(Option::is_some),
                     job,
                     raster,
                     reach,
@@ -602,7 +615,7 @@ impl Stream {
         } else {
             for &id in list {
                 let slot = &self.slots[id as usize];
-                if !work.sampler.hidden(slot.raster, slot.near) {
+                if slot.solid || !work.sampler.hidden(slot.raster, slot.near) {
                     if let Some(grid) = self.grid(id, row, shader, shading) {
                         work.sampler.add_grid(&grid);
                     }
@@ -888,6 +901,8 @@ struct Shader<'a> {
     env: &'a ShadingEnv<'a>,
     setup: &'a FrameSetup,
     outputs: &'a Outputs,
+    /// Per object, the primitive solid it bounds, if any.
+    solid_of: &'a [Option<u32>],
 }
 
 /// One thread's shading memory, and the time it spent shading.
@@ -935,7 +950,10 @@ impl Shader<'_> {
         context.displace(self.env, &object.info, grid, &shaders);
         job.surface.close_seams(grid);
         let points = grid.len();
-        let away = if a.sides == 1 {
+        let solid = self.solid_of[job.object];
+        // A solid's surfaces are all crossings, facing the eye or not
+        // (`Sides 1` culls nothing of them, as in Aqsis).
+        let away = if a.sides == 1 && solid.is_none() {
             let user_normals = object.primitive.geometry.vars().get("N").is_some();
             match facing_away(grid, camera.orthographic, user_normals) {
                 Some(away) => Some(away),
@@ -980,9 +998,11 @@ impl Shader<'_> {
             lens: self.setup.samples.lens,
             aovs: &self.outputs.aovs,
             aov_floats: self.outputs.aov_floats,
-            keep_transparent: self.setup.samples.z_threshold == [0.0; 3],
+            // A transparent surface of a solid still bounds it.
+            keep_transparent: self.setup.samples.z_threshold == [0.0; 3] || solid.is_some(),
             trim: object.trim(),
             dissolve: object.dissolve,
+            solid,
         };
         let grid = ShadedGrid::bust(grid, context, &bust, a, away.as_deref(), id);
         Shaded { grid, points, culled: false }

@@ -52,6 +52,7 @@ pub fn frame(
         },
         lights,
         primitives,
+        solids: vec![],
         coordinate_systems: vec![],
     }
 }
@@ -70,6 +71,7 @@ pub fn primitive(geometry: Geometry, attributes: Attributes, object_to_world: Ma
         attributes: Arc::new(attributes),
         object_to_world,
         flip_normals: false,
+        solid: None,
         source: None,
         transform_keys: vec![],
         deformation_keys: vec![],

@@ -23,6 +23,10 @@ pub struct Frame {
     /// ones that are on for them by index ([`Attributes::lights`]).
     pub lights: Vec<LightInstance>,
     pub primitives: Vec<Primitive>,
+    /// The `SolidBegin` blocks of the world, in request order (so a
+    /// solid's parent comes before it, and its descendants follow it
+    /// without a gap); primitives name theirs ([`Primitive::solid`]).
+    pub solids: Vec<Solid>,
     /// `CoordinateSystem` names with each space's space→world matrix.
     pub coordinate_systems: Vec<(String, Matrix)>,
 }
@@ -766,6 +770,52 @@ pub struct Primitive {
     pub deformation_keys: Vec<(f32, Geometry)>,
     /// The `ObjectInstance` that made it, if one did.
     pub instance: Option<InstanceOf>,
+    /// The "primitive" solid ([`Frame::solids`]) whose surface it is, if
+    /// it is part of constructive solid geometry.
+    pub solid: Option<u32>,
+}
+
+/// One `SolidBegin` block (RI 3.2 §5.9, rib.md §8.13): a "primitive"
+/// solid is the volume its surfaces enclose; the others combine the solids
+/// directly inside them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solid {
+    pub operation: SolidOperation,
+    /// The solid it is directly inside, if any (an index into
+    /// [`Frame::solids`], always below its own).
+    pub parent: Option<u32>,
+    /// Where its `SolidBegin` is.
+    pub source: Option<Span>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolidOperation {
+    Primitive,
+    Union,
+    Intersection,
+    /// The first operand less all the others.
+    Difference,
+}
+
+impl SolidOperation {
+    pub fn named(name: &str) -> Option<SolidOperation> {
+        Some(match name {
+            "primitive" => SolidOperation::Primitive,
+            "union" => SolidOperation::Union,
+            "intersection" => SolidOperation::Intersection,
+            "difference" => SolidOperation::Difference,
+            _ => return None,
+        })
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SolidOperation::Primitive => "primitive",
+            SolidOperation::Union => "union",
+            SolidOperation::Intersection => "intersection",
+            SolidOperation::Difference => "difference",
+        }
+    }
 }
 
 /// Which copy of which object a primitive belongs to: every copy of an

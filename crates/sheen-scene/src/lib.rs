@@ -22,6 +22,7 @@
 //! here prints, panics or renders.
 
 mod attributes;
+mod closure;
 mod cond;
 pub mod frame;
 mod geometry;
@@ -32,6 +33,7 @@ mod options;
 mod primvars;
 mod scene;
 mod shaders;
+mod solids;
 pub mod stdlib;
 mod teapot;
 mod transforms;

@@ -192,11 +192,15 @@ impl Scene<'_> {
     }
 
     fn push_primitive(&mut self, geometry: Geometry, deformation_keys: Vec<(f32, Geometry)>, source: Span) {
+        if self.world.is_none() {
+            return;
+        }
+        let (solid, reversed) = self.solid_of_new_primitive(&geometry, source);
         let primitive = Primitive {
             geometry,
             attributes: self.state.attributes.clone(),
             object_to_world: self.state.ctm,
-            flip_normals: self.state.reversed,
+            flip_normals: self.state.reversed != reversed,
             source: Some(source),
             transform_keys: self.state.ctm_keys.clone(),
             deformation_keys,
@@ -204,6 +208,7 @@ impl Scene<'_> {
                 i.index += 1;
                 InstanceOf { index: i.index - 1, ..*i }
             }),
+            solid,
         };
         if let Some(w) = &mut self.world {
             w.frame.primitives.push(primitive);

@@ -68,6 +68,7 @@ impl Scene<'_> {
                 },
                 lights,
                 primitives: Vec::new(),
+                solids: Vec::new(),
                 coordinate_systems: spaces,
             },
             camera_to_world,
@@ -75,6 +76,7 @@ impl Scene<'_> {
             handles: HashMap::new(),
             objects: HashMap::new(),
             archives: HashMap::new(),
+            solids: Vec::new(),
         });
         self.state.ctm = Matrix::IDENTITY;
         self.state.ctm_keys.clear();

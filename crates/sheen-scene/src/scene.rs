@@ -10,6 +10,7 @@ use crate::layers::LayerGroup;
 use crate::motion::Motion;
 use crate::primvars::{prim_vars, ClassCounts};
 use crate::shaders::{bind, prman_background_params, LoadError, ShaderLoader};
+use crate::solids::SolidBook;
 use sheen_diag::{Diagnostic, Reporter, Severity, SourceMap, Span};
 use sheen_math::Matrix;
 use sheen_rib::{
@@ -73,6 +74,9 @@ pub(crate) struct GraphicsState {
     /// `ShaderLayer` made them (`None` once `Surface`/`Displacement` replaced them).
     pub surface_layers: Option<Arc<LayerGroup>>,
     pub displacement_layers: Option<Arc<LayerGroup>>,
+    /// The innermost solid (`SolidBegin` block) open, as an index into
+    /// the frame's solids.
+    pub solid: Option<u32>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -130,6 +134,9 @@ pub(crate) struct World {
     /// Objects and inline archives defined in this world block.
     pub objects: HashMap<String, Recording>,
     pub archives: HashMap<String, Recording>,
+    /// Beside each of the frame's solids, what is kept of it while the
+    /// world is read.
+    pub solids: Vec<SolidBook>,
 }
 
 /// The RenderMan Interface state machine. Feed it requests through [`Ri`]
@@ -217,6 +224,7 @@ impl<'a> Scene<'a> {
                 scoped_spaces: Vec::new(),
                 surface_layers: None,
                 displacement_layers: None,
+                solid: None,
             },
             blocks: Vec::new(),
             world: None,
@@ -287,6 +295,14 @@ impl<'a> Scene<'a> {
         self.finish_motion_at_end();
         self.finish_branches();
         if let Some(b) = self.blocks.iter().find(|b| b.kind == BlockKind::World) {
+            for solid in self.blocks.iter().filter(|b| b.kind == BlockKind::Solid) {
+                self.reporter.report(
+                    Diagnostic::warning(
+                        "this `SolidBegin` is never closed by a `SolidEnd`: the solid ends with the file",
+                    )
+                    .at(solid.begin),
+                );
+            }
             self.reporter.report(
                 Diagnostic::error(
                     "this world block is not closed: `WorldEnd` is missing at the end of the file",
@@ -456,7 +472,14 @@ impl<'a> Scene<'a> {
                 self.state.ctm = b.state.ctm;
                 self.state.ctm_keys = b.state.ctm_keys;
             }
-            BlockKind::Attribute | BlockKind::Solid | BlockKind::Barrier => self.state = b.state,
+            BlockKind::Solid => {
+                let closed = self.state.solid.filter(|&s| Some(s) != b.state.solid);
+                if let Some(solid) = closed {
+                    self.solid_closed(solid);
+                }
+                self.state = b.state;
+            }
+            BlockKind::Attribute | BlockKind::Barrier => self.state = b.state,
             BlockKind::World => {
                 if let Some(world) = self.world.take() {
                     if !self.options.null_hider {
@@ -622,25 +645,9 @@ impl Ri for Scene<'_> {
     }
 
     fn solid_begin(&mut self, operation: &str, at: Loc) {
-        if self.refused_in_motion("SolidBegin", at) {
-            return;
+        if !self.refused_in_motion("SolidBegin", at) {
+            self.begin_solid(operation, at);
         }
-        if !matches!(operation, "primitive" | "union" | "intersection" | "difference") {
-            self.error(
-                format!(
-                    "unknown solid operation `{operation}`; expected \"primitive\", \"union\", \"intersection\" or \"difference\""
-                ),
-                at.arg(0),
-            );
-        }
-        self.warn_once(
-            format!("solids in file {}", at.request.file.0),
-            "constructive solid geometry is not supported yet: the surfaces of solids render as a union"
-                .into(),
-            at.request,
-            "later solids in this file are treated the same without a warning".into(),
-        );
-        self.begin(BlockKind::Solid, at.request);
     }
 
     fn solid_end(&mut self, at: Loc) {

@@ -43,6 +43,9 @@ pub(crate) struct ShadedGrid {
     pub motion: Option<Motion>,
     /// Trim curves crossing some of the micropolygons.
     pub trim: Option<GridTrim>,
+    /// The primitive solid it bounds when it is a surface of constructive
+    /// solid geometry ([`crate::hider::solids::SolidTree::member`]).
+    pub solid: Option<u32>,
 }
 
 /// Trim curves through a grid: the micropolygons they cross decide sample
@@ -95,6 +98,9 @@ pub(crate) struct Bust<'a> {
     pub trim: Option<&'a Arc<TrimRegion>>,
     /// Level of detail: the samples that show the grid, when not all.
     pub dissolve: Option<Dissolve>,
+    /// The primitive solid the grid bounds, if it is a surface of
+    /// constructive solid geometry.
+    pub solid: Option<u32>,
 }
 
 impl ShadedGrid {
@@ -243,6 +249,7 @@ impl ShadedGrid {
             zmin,
             key,
             motion,
+            solid: b.solid,
             trim: partial.map(|partial| GridTrim {
                 region: Arc::clone(b.trim.expect("partial micropolygons come from trim curves")),
                 uv: (0..n).map(uv).collect(),

@@ -5,16 +5,20 @@
 //! keys around a time, the thin lens), the bucket sampler that tests
 //! micropolygons at samples and composites the visible points of each
 //! (`sampler.rs`), and the pixel filters that reconstruct pixels from the
-//! resolved samples (`filter.rs`).
+//! resolved samples (`filter.rs`). Constructive solid geometry
+//! (`solids.rs`: the tree of solids, and which crossings of their surfaces
+//! bound the combined solid) is resolved per sample at the end of a
+//! bucket.
 //!
 //! Imports go down to `camera`, `output` (which output variables to
 //! carry), `rng` and the primitives' trim curves, never to the pipeline;
 //! within the folder, `grid` uses `blur`, `filter` uses `samples`, and
-//! `sampler` uses `blur`, `samples` and `grid`; `blur` and `samples` use
-//! nothing of the hider's.
+//! `sampler` uses `blur`, `samples`, `grid` and `solids`; `blur`, `samples`
+//! and `solids` use nothing of the hider's.
 
 pub(crate) mod blur;
 pub(crate) mod filter;
 pub(crate) mod grid;
 pub(crate) mod sampler;
 pub(crate) mod samples;
+pub(crate) mod solids;

@@ -42,6 +42,8 @@ use crate::camera::PixelRect;
 use crate::hider::blur::{bracket, Lens};
 use crate::hider::grid::ShadedGrid;
 use crate::hider::samples::{Cells, SampleLanes, SampleRegion, SAMPLE_PAD};
+use crate::hider::solids::{SolidTree, SolidWork};
+use std::sync::Arc;
 
 /// A semi-transparent (or matte) surface seen by one sample.
 #[derive(Clone, Copy)]
@@ -58,6 +60,16 @@ struct Hit {
 }
 
 const NONE: u32 = u32::MAX;
+
+/// A sample's crossing of the surface of a solid, and which primitive
+/// solid it bounds.
+#[derive(Clone, Copy)]
+struct Crossing {
+    /// Its output variables are in `crossing_aov`; `next` is the sample's
+    /// next crossing.
+    hit: Hit,
+    solid: u32,
+}
 
 /// Samples of a row tested at once by the quad kernel (a vector of 8
 /// floats in AVX2).
@@ -161,6 +173,25 @@ pub(crate) struct BucketSampler {
     /// Under depth of field: the same in the lens-stratum order.
     opaque_z_by_lens: Vec<f32>,
     key_corners: Vec<[[f32; 3]; 4]>,
+    /// Constructive solid geometry: the frame's solids (none in most
+    /// frames, and then nothing below is used); per sample the first of
+    /// its crossings of their surfaces in `crossings` (every one, which
+    /// nothing hides while sampling), their output variables, and the
+    /// memory to resolve them.
+    pub solids: Option<Arc<SolidTree>>,
+    solid_head: Vec<u32>,
+    crossings: Vec<Crossing>,
+    crossing_aov: Vec<f32>,
+    solid_work: SolidResolve,
+}
+
+/// Memory for resolving a sample's crossings.
+#[derive(Default)]
+struct SolidResolve {
+    sorted: Vec<Crossing>,
+    leaves: Vec<u32>,
+    keep: Vec<bool>,
+    tree: SolidWork,
 }
 
 /// Where the output variables of a hit come from.
@@ -367,10 +398,19 @@ impl BucketSampler {
         self.head.resize(n, NONE);
         self.pool.clear();
         (self.near, self.far) = (settings.near, settings.far);
+        self.crossings.clear();
+        self.crossing_aov.clear();
+        self.solid_head.clear();
+        if self.solids.is_some() {
+            self.solid_head.resize(n, NONE);
+        }
     }
 
     /// Samples every live micropolygon of `grid` that meets the region.
     pub(crate) fn add_grid(&mut self, grid: &ShadedGrid) {
+        if let Some(solid) = grid.solid {
+            return self.add_solid_grid(grid, solid);
+        }
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: this processor has AVX2.
@@ -398,22 +438,198 @@ impl BucketSampler {
         }
         let lens = self.settings.and_then(|s| s.lens);
         if grid.motion.is_some() || lens.is_some() {
-            if !self.blur_ready {
-                self.region.set_times_and_lens(self.outputs.shutter, lens.is_some());
-                self.blur_ready = true;
-                let (by_time, z) = (&self.region.stratum_of, &self.opaque_z);
-                self.opaque_z_by_time.clear();
-                self.opaque_z_by_time.resize(by_time.len() + SAMPLE_PAD, f32::INFINITY);
-                for (i, &offset) in by_time.iter().enumerate() {
-                    self.opaque_z_by_time[offset as usize] = z[i];
-                }
-            }
+            self.ready_blur(lens.is_some());
             self.add_blurred_micropolygons(grid, lens);
         } else if grid.smooth {
             self.add_micropolygons::<true>(grid);
         } else {
             self.add_micropolygons::<false>(grid);
         }
+    }
+
+    /// Gives the region's samples their times and lens points when the
+    /// first grid that needs them comes (most buckets of a frame see none).
+    #[inline]
+    fn ready_blur(&mut self, lens: bool) {
+        if self.blur_ready {
+            return;
+        }
+        self.region.set_times_and_lens(self.outputs.shutter, lens);
+        self.blur_ready = true;
+        let (by_time, z) = (&self.region.stratum_of, &self.opaque_z);
+        self.opaque_z_by_time.clear();
+        self.opaque_z_by_time.resize(by_time.len() + SAMPLE_PAD, f32::INFINITY);
+        for (i, &offset) in by_time.iter().enumerate() {
+            self.opaque_z_by_time[offset as usize] = z[i];
+        }
+    }
+
+    /// Samples a grid of the surface of primitive solid `solid`: every
+    /// sample under each live micropolygon, where it is at the sample's
+    /// time and through its lens point, records a crossing — in front of
+    /// opaque surfaces or not, as whether a crossing bounds the combined
+    /// solid depends on every crossing before it, and whether the eye is
+    /// inside a solid on all of them (`solids.rs`). Plain, exact and
+    /// unhurried: only grids of solids come here.
+    fn add_solid_grid(&mut self, grid: &ShadedGrid, solid: u32) {
+        if self.solid_head.is_empty() {
+            return;
+        }
+        let [x0, y0, x1, y1] = grid.bound;
+        if self.region.cells_of(&[[x0, y0, 0.0], [x1, y1, 0.0]]).is_none() {
+            return;
+        }
+        let lens = self.settings.and_then(|s| s.lens);
+        if grid.motion.is_some() || lens.is_some() {
+            self.ready_blur(lens.is_some());
+        }
+        let keys: &[Vec<[f32; 3]>] = match &grid.motion {
+            Some(m) => &m.pos,
+            None => std::slice::from_ref(&grid.pos),
+        };
+        let times: &[f32] = grid.motion.as_ref().map_or(&[], |m| &m.times);
+        // Times only matter to a grid that moves.
+        let timed = !times.is_empty() && !self.region.in_cells.t.is_empty();
+        let near = self.near;
+        let (nu, nv) = (grid.nu, grid.nv);
+        let key_base = (grid.key as u64) << 32;
+        let mut key_corners = std::mem::take(&mut self.key_corners);
+        for j in 0..nv {
+            for i in 0..nu {
+                let m = j * nu + i;
+                if grid.skip[m] {
+                    continue;
+                }
+                let v00 = j * (nu + 1) + i;
+                let corners = [v00, v00 + 1, v00 + nu + 2, v00 + nu + 1];
+                key_corners.clear();
+                key_corners.extend(keys.iter().map(|key| corners.map(|k| key[k])));
+                let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+                for q in key_corners.iter().flatten() {
+                    for c in 0..3 {
+                        lo[c] = lo[c].min(q[c]);
+                        hi[c] = hi[c].max(q[c]);
+                    }
+                }
+                let [rx, ry] =
+                    lens.map_or([0.0; 2], |l| l.coc_of([l.factor(lo[2].max(near)), l.factor(hi[2])]));
+                let bound = [[lo[0] - rx, lo[1] - ry, 0.0], [hi[0] + rx, hi[1] + ry, 0.0]];
+                let Some(cells) = self.region.cells_of(&bound) else { continue };
+                let key = key_base | (m as u64) << 1;
+                for gy in cells.y0..=cells.y1 {
+                    let first = self.region.index_of_cell(cells.x0, gy);
+                    for idx in first..=first + (cells.x1 - cells.x0) as usize {
+                        let lanes = &self.region.in_cells;
+                        let at = [lanes.x[idx], lanes.y[idx]];
+                        let mut p = key_corners[0];
+                        if timed {
+                            let (a, b, f) = bracket(times, lanes.t[idx]);
+                            p = std::array::from_fn(|c| lerp3(key_corners[a][c], key_corners[b][c], f));
+                        }
+                        if let Some(lens) = &lens {
+                            let l = [lanes.lens_x[idx], lanes.lens_y[idx]];
+                            p = p.map(|q| lens.shift(q, l));
+                        }
+                        self.cross(idx, at, &p, corners, key, grid, solid);
+                    }
+                }
+            }
+        }
+        self.key_corners = key_corners;
+    }
+
+    /// Tests the sample at `at` against micropolygon `p` of a solid's
+    /// surface (its corners `verts` placed for this sample) and records
+    /// the crossing.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn cross(
+        &mut self,
+        idx: usize,
+        at: [f32; 2],
+        p: &[[f32; 3]; 4],
+        verts: [usize; 4],
+        key: u64,
+        grid: &ShadedGrid,
+        solid: u32,
+    ) {
+        let Some((t, w, z)) = cover_moved(at, p) else { return };
+        let (tri, key) = (QUAD_TRIANGLES[t], key | t as u64);
+        let v = tri.map(|k| verts[k]);
+        if !(z >= self.near && z <= self.far) {
+            return;
+        }
+        if grid.trim.as_ref().is_some_and(|t| !t.keeps((key as u32 >> 1) as usize, v, w)) {
+            return;
+        }
+        if grid.dissolve.is_some_and(|d| !d.shows(self.region.dissolve_value(idx))) {
+            return;
+        }
+        let (ci, oi) = moved_colour(grid, v, w, verts);
+        let aov = self.crossing_aov.len() as u32;
+        if self.outputs.aov_floats > 0 {
+            let at = if grid.smooth { AovAt::Blend(v, w) } else { AovAt::Vertex(verts[0]) };
+            self.aov_value_at(at, &grid.aov);
+            self.crossing_aov.extend_from_slice(&self.aov_value);
+        }
+        let hit = Hit { z, key, ci, oi, matte: grid.matte, aov, next: self.solid_head[idx] };
+        self.crossings.push(Crossing { hit, solid });
+        self.solid_head[idx] = (self.crossings.len() - 1) as u32;
+    }
+
+    /// Turns each sample's crossings of solids into visible points: those
+    /// that bound the combined solid ([`SolidTree::visible`]) are kept as
+    /// if they had been sampled as plain surfaces (opaque ones hiding what
+    /// is behind), the rest are dropped.
+    fn resolve_solids(&mut self) {
+        let Some(tree) = self.solids.clone() else { return };
+        let mut work = std::mem::take(&mut self.solid_work);
+        let a = self.outputs.aov_floats;
+        for idx in 0..self.solid_head.len() {
+            let mut h = self.solid_head[idx];
+            if h == NONE {
+                continue;
+            }
+            work.sorted.clear();
+            while h != NONE {
+                let c = self.crossings[h as usize];
+                work.sorted.push(c);
+                h = c.hit.next;
+            }
+            work.sorted.sort_unstable_by(|a, b| a.hit.z.total_cmp(&b.hit.z).then(a.hit.key.cmp(&b.hit.key)));
+            work.leaves.clear();
+            work.leaves.extend(work.sorted.iter().map(|c| c.solid));
+            tree.visible(&work.leaves, &mut work.keep, &mut work.tree);
+            for (c, _) in work.sorted.iter().zip(&work.keep).filter(|(_, &keep)| keep) {
+                let hit = c.hit;
+                if self.all_depths {
+                    self.track_depth(idx, hit.z, hit.oi);
+                }
+                let values = &self.crossing_aov[hit.aov as usize..hit.aov as usize + a];
+                if hit.oi[0] >= 1.0 && hit.oi[1] >= 1.0 && hit.oi[2] >= 1.0 {
+                    let oz = self.opaque_z[idx];
+                    if hit.z > oz || (hit.z == oz && hit.key > self.opaque_key[idx]) {
+                        continue;
+                    }
+                    self.opaque_z[idx] = hit.z;
+                    self.opaque_key[idx] = hit.key;
+                    let ci = hit.ci;
+                    self.opaque_rgba[idx] = if hit.matte { [0.0; 4] } else { [ci[0], ci[1], ci[2], 1.0] };
+                    let slot = &mut self.opaque_aov[idx * a..(idx + 1) * a];
+                    if hit.matte {
+                        slot.fill(0.0);
+                    } else {
+                        slot.copy_from_slice(values);
+                    }
+                } else {
+                    let at = self.aov_pool.len() as u32;
+                    self.aov_pool.extend_from_slice(values);
+                    self.pool.push(Hit { aov: at, next: self.head[idx], ..hit });
+                    self.head[idx] = (self.pool.len() - 1) as u32;
+                }
+            }
+        }
+        self.solid_work = work;
     }
 
     /// Surfaces hidden behind opaque ones count (for depth), so nothing
@@ -986,46 +1202,25 @@ impl BucketSampler {
         key: u64,
         grid: &ShadedGrid,
     ) {
-        for (tri, key) in [([0, 1, 2], key), ([0, 2, 3], key | 1)] {
-            let [a, b, c] = tri.map(|k| [p[k][0], p[k][1]]);
-            if !triangle_covers(a, b, c, at[0], at[1]) {
-                continue;
-            }
-            // Barycentric weights of the triangle's vertices at the sample
-            // (`Triangle::plane` of (0, 1, 0) and (0, 0, 1), term for term).
-            let (b2, c2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
-            let inv_area2 = 1.0 / (b2[0] * c2[1] - b2[1] * c2[0]);
-            let (ax, ay) = (at[0] - a[0], at[1] - a[1]);
-            let wb = ax * ((c2[1] - 0.0 * b2[1]) * inv_area2) + ay * ((0.0 * b2[0] - c2[0]) * inv_area2);
-            let wc = ax * ((0.0 * c2[1] - b2[1]) * inv_area2) + ay * ((b2[0] - 0.0 * c2[0]) * inv_area2);
-            let w = [1.0 - wb - wc, wb, wc];
-            let v = tri.map(|k| verts[k]);
-            let z = w[0] * p[tri[0]][2] + w[1] * p[tri[1]][2] + w[2] * p[tri[2]][2];
-            if !(z >= self.near && z <= self.far) {
-                return;
-            }
-            if grid.trim.as_ref().is_some_and(|t| !t.keeps((key as u32 >> 1) as usize, v, w)) {
-                return;
-            }
-            let (ci, oi) = if grid.smooth {
-                let blend = |c: [[f32; 3]; 3]| -> [f32; 3] {
-                    std::array::from_fn(|ch| w[0] * c[0][ch] + w[1] * c[1][ch] + w[2] * c[2][ch])
-                };
-                (blend(v.map(|k| grid.ci[k])), blend(v.map(|k| grid.oi_at(k))))
-            } else {
-                (grid.ci[verts[0]], grid.oi_at(verts[0]))
-            };
-            if self.all_depths {
-                self.track_depth(idx, z, oi);
-            }
-            let oz = self.opaque_z[idx];
-            if z > oz || (z == oz && key > self.opaque_key[idx]) {
-                return;
-            }
-            let aov = if grid.smooth { AovAt::Blend(v, w) } else { AovAt::Vertex(verts[0]) };
-            self.hit(idx, z, key, ci, oi, grid, aov);
+        let Some((t, w, z)) = cover_moved(at, p) else { return };
+        let (tri, key) = (QUAD_TRIANGLES[t], key | t as u64);
+        let v = tri.map(|k| verts[k]);
+        if !(z >= self.near && z <= self.far) {
             return;
         }
+        if grid.trim.as_ref().is_some_and(|t| !t.keeps((key as u32 >> 1) as usize, v, w)) {
+            return;
+        }
+        let (ci, oi) = moved_colour(grid, v, w, verts);
+        if self.all_depths {
+            self.track_depth(idx, z, oi);
+        }
+        let oz = self.opaque_z[idx];
+        if z > oz || (z == oz && key > self.opaque_key[idx]) {
+            return;
+        }
+        let aov = if grid.smooth { AovAt::Blend(v, w) } else { AovAt::Vertex(verts[0]) };
+        self.hit(idx, z, key, ci, oi, grid, aov);
     }
 
     /// Samples a convex micropolygon made of triangles `a` and `b` that
@@ -1313,6 +1508,9 @@ impl BucketSampler {
     /// Composites every sample's hits front to back into `resolved` (and
     /// `resolved_aov`), and finds its depth (`resolved_depth`).
     pub(crate) fn resolve(&mut self) {
+        if !self.crossings.is_empty() {
+            self.resolve_solids();
+        }
         self.resolved.clear();
         self.resolved_aov.clear();
         self.resolved_depth.clear();
@@ -1821,6 +2019,48 @@ fn triangle_covers(a: [f32; 2], b: [f32; 2], c: [f32; 2], x: f32, y: f32) -> boo
     valid & edge(a, b) & edge(b, c) & edge(c, a)
 }
 
+/// The two triangles of a micropolygon's corners (i, j), (i+1, j),
+/// (i+1, j+1), (i, j+1), split along the (i, j)–(i+1, j+1) diagonal.
+const QUAD_TRIANGLES: [[usize; 3]; 2] = [[0, 1, 2], [0, 2, 3]];
+
+/// Which of the two triangles of micropolygon `p` (its corners placed
+/// for one sample) covers the sample at `at` (0 or 1: at most one does),
+/// with the barycentric weights of its vertices there and its depth.
+#[inline(always)]
+fn cover_moved(at: [f32; 2], p: &[[f32; 3]; 4]) -> Option<(usize, [f32; 3], f32)> {
+    for (t, tri) in QUAD_TRIANGLES.iter().enumerate() {
+        let [a, b, c] = tri.map(|k| [p[k][0], p[k][1]]);
+        if !triangle_covers(a, b, c, at[0], at[1]) {
+            continue;
+        }
+        // Barycentric weights of the triangle's vertices at the sample
+        // (`Triangle::plane` of (0, 1, 0) and (0, 0, 1), term for term).
+        let (b2, c2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+        let inv_area2 = 1.0 / (b2[0] * c2[1] - b2[1] * c2[0]);
+        let (ax, ay) = (at[0] - a[0], at[1] - a[1]);
+        let wb = ax * ((c2[1] - 0.0 * b2[1]) * inv_area2) + ay * ((0.0 * b2[0] - c2[0]) * inv_area2);
+        let wc = ax * ((0.0 * c2[1] - b2[1]) * inv_area2) + ay * ((b2[0] - 0.0 * c2[0]) * inv_area2);
+        let w = [1.0 - wb - wc, wb, wc];
+        let z = w[0] * p[tri[0]][2] + w[1] * p[tri[1]][2] + w[2] * p[tri[2]][2];
+        return Some((t, w, z));
+    }
+    None
+}
+
+/// Ci and Oi of a grid at the point of weights `w` on its vertices `v`
+/// (smooth shading), or of the micropolygon's first corner `verts[0]`.
+#[inline(always)]
+fn moved_colour(grid: &ShadedGrid, v: [usize; 3], w: [f32; 3], verts: [usize; 4]) -> ([f32; 3], [f32; 3]) {
+    if grid.smooth {
+        let blend = |c: [[f32; 3]; 3]| -> [f32; 3] {
+            std::array::from_fn(|ch| w[0] * c[0][ch] + w[1] * c[1][ch] + w[2] * c[2][ch])
+        };
+        (blend(v.map(|k| grid.ci[k])), blend(v.map(|k| grid.oi_at(k))))
+    } else {
+        (grid.ci[verts[0]], grid.oi_at(verts[0]))
+    }
+}
+
 /// The start of time stratum `s` of `count` in the shutter (its end for
 /// s = count).
 #[inline]
@@ -1906,6 +2146,7 @@ mod tests {
             key: 0,
             motion: None,
             trim: None,
+            solid: None,
         }
     }
 

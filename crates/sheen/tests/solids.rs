@@ -1,0 +1,239 @@
+//! Constructive solid geometry against its closed form: two and three
+//! overlapping spheres in flat colours (the `constant` surface, one colour
+//! each), seen orthographically, combined by each operation and nested.
+//! Every pixel must show the colour of the first boundary of the combined
+//! solid along its ray, which the test finds from the ray's intervals
+//! through the spheres and the set operations. Only pixels within half a
+//! pixel of a silhouette or of an intersection curve (where the colour
+//! the closed form gives changes inside the pixel, grown by half a pixel
+//! for the facets of the diced spheres) may differ; every other pixel must
+//! be within 2/255 of the closed form in every channel.
+
+mod common;
+
+use common::*;
+use std::process::Command;
+
+/// The spheres: centre (world, the camera at the origin looking down +z)
+/// and radius, and the colour of each.
+const SPHERES: [([f64; 3], f64); 3] =
+    [([-0.3, 0.0, 10.0], 0.6), ([0.3, 0.1, 10.2], 0.55), ([0.0, -0.35, 9.9], 0.5)];
+const COLOURS: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+/// A combination of the spheres, as the RIB writes it and as the test
+/// evaluates it.
+enum Solid {
+    Sphere(usize),
+    Union(Vec<Solid>),
+    Intersection(Vec<Solid>),
+    Difference(Vec<Solid>),
+}
+
+use Solid::*;
+
+impl Solid {
+    fn rib(&self, out: &mut String) {
+        let (op, children) = match self {
+            Sphere(i) => {
+                let ([x, y, z], r) = SPHERES[*i];
+                let [cr, cg, cb] = COLOURS[*i];
+                out.push_str(&format!(
+                    "SolidBegin \"primitive\" AttributeBegin Color {cr} {cg} {cb} Translate {x} {y} {z} Sphere {r} -{r} {r} 360 AttributeEnd SolidEnd\n"
+                ));
+                return;
+            }
+            Union(c) => ("union", c),
+            Intersection(c) => ("intersection", c),
+            Difference(c) => ("difference", c),
+        };
+        out.push_str(&format!("SolidBegin \"{op}\"\n"));
+        for c in children {
+            c.rib(out);
+        }
+        out.push_str("SolidEnd\n");
+    }
+
+    /// Whether depth z along the ray through (x, y) is inside.
+    fn contains(&self, x: f64, y: f64, z: f64) -> bool {
+        match self {
+            Sphere(i) => interval(*i, x, y).is_some_and(|(a, b)| a < z && z < b),
+            Union(c) => c.iter().any(|s| s.contains(x, y, z)),
+            Intersection(c) => c.iter().all(|s| s.contains(x, y, z)),
+            Difference(c) => c[0].contains(x, y, z) && !c[1..].iter().any(|s| s.contains(x, y, z)),
+        }
+    }
+
+    fn spheres(&self, out: &mut Vec<usize>) {
+        match self {
+            Sphere(i) => out.push(*i),
+            Union(c) | Intersection(c) | Difference(c) => c.iter().for_each(|s| s.spheres(out)),
+        }
+    }
+}
+
+/// The depths where the ray through (x, y) enters and leaves sphere `i`.
+fn interval(i: usize, x: f64, y: f64) -> Option<(f64, f64)> {
+    let ([cx, cy, cz], r) = SPHERES[i];
+    let d2 = (x - cx).powi(2) + (y - cy).powi(2);
+    (d2 < r * r).then(|| {
+        let h = (r * r - d2).sqrt();
+        (cz - h, cz + h)
+    })
+}
+
+/// The colour the ray through (x, y) sees: the sphere of the first
+/// boundary of `solid` beyond depth `near` (where inside changes), plus
+/// the plain spheres `plain`, which bound nothing; black where nothing is.
+fn first_boundary(solid: &Solid, plain: &[usize], near: f64, x: f64, y: f64) -> [f64; 3] {
+    let mut used = vec![];
+    solid.spheres(&mut used);
+    let mut ends: Vec<(f64, usize)> = used
+        .iter()
+        .filter_map(|&i| interval(i, x, y).map(|(a, b)| [(a, i), (b, i)]))
+        .flatten()
+        .filter(|&(z, _)| z > near)
+        .collect();
+    ends.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut seen = ends
+        .iter()
+        .find(|&&(z, _)| solid.contains(x, y, z - 1e-9) != solid.contains(x, y, z + 1e-9))
+        .copied();
+    for &i in plain {
+        if let Some((a, _)) = interval(i, x, y).filter(|&(a, _)| a > near) {
+            if seen.is_none_or(|(z, _)| a < z) {
+                seen = Some((a, i));
+            }
+        }
+    }
+    seen.map_or([0.0; 3], |(_, i)| COLOURS[i])
+}
+
+/// One frame: the combination, plain spheres beside it, the near
+/// clipping plane.
+struct Case {
+    name: &'static str,
+    solid: Solid,
+    plain: Vec<usize>,
+    near: f64,
+}
+
+fn case(name: &'static str, solid: Solid) -> Case {
+    Case { name, solid, plain: vec![], near: 0.1 }
+}
+
+/// Raster (i, j) to screen (x, y).
+fn screen(i: f64, j: f64) -> (f64, f64) {
+    let step = 2.0 * HALF_WIDTH / SIZE as f64;
+    (-HALF_WIDTH + i * step, HALF_WIDTH - j * step)
+}
+
+#[test]
+fn overlapping_spheres_show_the_first_boundary_of_each_combination() {
+    let s = Sphere;
+    let cases = vec![
+        case("union-2", Union(vec![s(0), s(1)])),
+        case("intersection-2", Intersection(vec![s(0), s(1)])),
+        case("difference-2", Difference(vec![s(0), s(1)])),
+        case("difference-2-reversed", Difference(vec![s(1), s(0)])),
+        case("union-3", Union(vec![s(0), s(1), s(2)])),
+        case("intersection-3", Intersection(vec![s(0), s(1), s(2)])),
+        case("difference-3", Difference(vec![s(0), s(1), s(2)])),
+        case("union-minus-one", Difference(vec![Union(vec![s(0), s(1)]), s(2)])),
+        case("one-minus-intersection", Difference(vec![s(0), Intersection(vec![s(1), s(2)])])),
+        case("nested-three-deep", Intersection(vec![Union(vec![s(0), Difference(vec![s(1), s(2)])]), s(1)])),
+        // The near plane cuts all three: the eye starts inside some.
+        Case { near: 10.0, ..case("union-minus-one-cut", Difference(vec![Union(vec![s(0), s(1)]), s(2)])) },
+        // A plain surface among solids bounds nothing and hides as usual.
+        Case { plain: vec![2], ..case("plain-beside-difference", Difference(vec![s(0), s(1)])) },
+    ];
+    let dir = scratch("solids");
+    let mut rib = format!(
+        "Format {SIZE} {SIZE} 1\nScreenWindow -{HALF_WIDTH} {HALF_WIDTH} -{HALF_WIDTH} {HALF_WIDTH}\n\
+         Projection \"orthographic\"\nPixelSamples 4 4\nPixelFilter \"box\" 1 1\nQuantize \"rgba\" 255 0 255 0\n"
+    );
+    for (k, c) in cases.iter().enumerate() {
+        rib.push_str(&format!(
+            "FrameBegin {k}\nClipping {} 1000\nDisplay \"{}\" \"png\" \"rgb\"\nWorldBegin\nSurface \"constant\"\n",
+            c.near,
+            dir.join(format!("{}.png", c.name)).display()
+        ));
+        c.solid.rib(&mut rib);
+        for &i in &c.plain {
+            let ([x, y, z], r) = SPHERES[i];
+            let [cr, cg, cb] = COLOURS[i];
+            rib.push_str(&format!(
+                "AttributeBegin Color {cr} {cg} {cb} Translate {x} {y} {z} Sphere {r} -{r} {r} 360 AttributeEnd\n"
+            ));
+        }
+        rib.push_str("WorldEnd\nFrameEnd\n");
+    }
+    let rib_path = dir.join("solids.rib");
+    std::fs::write(&rib_path, &rib).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_sheen"))
+        .arg("render")
+        .arg(&rib_path)
+        .env("SHEEN_SHADER_CACHE", "off")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "sheen failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stderr.is_empty(), "unexpected messages:\n{}", String::from_utf8_lossy(&out.stderr));
+    let mut failures = vec![];
+    for c in &cases {
+        let pixels = read_png(&dir.join(format!("{}.png", c.name)));
+        let expect = |x: f64, y: f64| first_boundary(&c.solid, &c.plain, c.near, x, y);
+        // The spheres drawn as plain surfaces (what Sheen did before it
+        // had solids): the scenes must tell that apart.
+        let mut all = vec![];
+        c.solid.spheres(&mut all);
+        let plain = Union(all.iter().map(|&i| Sphere(i)).collect());
+        let plain_colour = |x: f64, y: f64| first_boundary(&plain, &c.plain, c.near, x, y);
+        let (mut checked, mut edge, mut wrong, mut coloured, mut unlike_plain) = (0, 0, 0, 0, 0);
+        for j in 0..SIZE {
+            for i in 0..SIZE {
+                let (x, y) = screen(i as f64 + 0.5, j as f64 + 0.5);
+                let want = expect(x, y);
+                // The closed form over the pixel grown by half a pixel.
+                let steady = (0..=8).all(|a| {
+                    (0..=8).all(|b| {
+                        let (x, y) =
+                            screen(i as f64 - 0.5 + a as f64 * 0.25, j as f64 - 0.5 + b as f64 * 0.25);
+                        expect(x, y) == want
+                    })
+                });
+                if !steady {
+                    edge += 1;
+                    continue;
+                }
+                checked += 1;
+                coloured += (want != [0.0; 3]) as usize;
+                unlike_plain += (plain_colour(x, y) != want) as usize;
+                let got = pixels[(j * SIZE + i) as usize];
+                if (0..3).any(|ch| (got[ch] - want[ch]).abs() > 2.0 / 255.0) {
+                    wrong += 1;
+                    if wrong <= 3 {
+                        failures.push(format!(
+                            "{}: pixel ({i}, {j}) is {got:?}, the closed form {want:?}",
+                            c.name
+                        ));
+                    }
+                }
+            }
+        }
+        eprintln!(
+            "{}: {checked} pixels checked ({coloured} of the solid, {unlike_plain} unlike plain spheres), {edge} at edges, {wrong} wrong",
+            c.name
+        );
+        assert!(coloured > 500, "{}: the solid covers only {coloured} pixels", c.name);
+        let union_alone = matches!(c.solid, Union(_)) && c.near < 1.0;
+        assert!(
+            union_alone || unlike_plain > 300,
+            "{}: only {unlike_plain} pixels tell it from plain spheres",
+            c.name
+        );
+        if wrong > 0 {
+            failures.push(format!("{}: {wrong} of {checked} pixels wrong", c.name));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
