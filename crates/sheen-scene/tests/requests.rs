@@ -466,27 +466,6 @@ fn a_texture_stage_receives_the_make_requests() {
     );
 }
 
-#[test]
-fn solids_render_as_a_union_with_one_warning_per_file() {
-    let (frames, diags) = run(
-        "WorldBegin SolidBegin \"difference\" SolidBegin \"primitive\" Sphere 1 -1 1 360 SolidEnd SolidBegin \"primitive\" Color 1 0 0 Cylinder 1 0 1 360 SolidEnd SolidEnd\n\
-         Sphere 1 -1 1 360 SolidBegin \"xor\" SolidEnd WorldEnd",
-    );
-    let p = &frames[0].primitives;
-    assert_eq!(p.len(), 3);
-    // SolidEnd restores the attributes.
-    assert_eq!((p[1].attributes.color, p[2].attributes.color), (Color::new(1.0, 0.0, 0.0), Color::WHITE));
-    let lines: Vec<&str> =
-        diags.lines().filter(|l| l.starts_with("warning") || l.starts_with("error")).collect();
-    assert_eq!(
-        lines,
-        [
-            "warning: constructive solid geometry is not supported yet: the surfaces of solids render as a union",
-            "error: unknown solid operation `xor`; expected \"primitive\", \"union\", \"intersection\" or \"difference\"",
-        ]
-    );
-}
-
 /// PRMan 19's `Light "shader" "handle"` (its RIS lights) declares a light
 /// Sheen leaves out, with one warning; `Illuminate` of that handle then
 /// says nothing more, as for a light whose shader was not found.

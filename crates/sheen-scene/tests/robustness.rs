@@ -226,7 +226,7 @@ fn the_second_sample_reads_as_expected() {
             // The unset variable expands to nothing.
             "error: there is no archive file `missing.rib` (searched: /rib, .)",
             "error: there is no archive file `missing.rib` (searched: /rib, .)",
-            "warning: constructive solid geometry is not supported yet: the surfaces of solids render as a union",
+            "warning: `Cylinder` directly in a \"union\" solid is not part of it: a \"union\" combines solids, and surfaces belong in a \"primitive\" solid; it renders as a plain surface",
         ]
     );
     assert_eq!(frames.len(), 1);
