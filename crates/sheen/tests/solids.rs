@@ -53,13 +53,14 @@ impl Solid {
         out.push_str("SolidEnd\n");
     }
 
-    /// Whether depth z along the ray through (x, y) is inside.
-    fn contains(&self, x: f64, y: f64, z: f64) -> bool {
+    /// Whether depth z along the ray through (x, y) is inside, the
+    /// spheres placed at `at`.
+    fn contains(&self, at: &Places, x: f64, y: f64, z: f64) -> bool {
         match self {
-            Sphere(i) => interval(*i, x, y).is_some_and(|(a, b)| a < z && z < b),
-            Union(c) => c.iter().any(|s| s.contains(x, y, z)),
-            Intersection(c) => c.iter().all(|s| s.contains(x, y, z)),
-            Difference(c) => c[0].contains(x, y, z) && !c[1..].iter().any(|s| s.contains(x, y, z)),
+            Sphere(i) => interval(at, *i, x, y).is_some_and(|(a, b)| a < z && z < b),
+            Union(c) => c.iter().any(|s| s.contains(at, x, y, z)),
+            Intersection(c) => c.iter().all(|s| s.contains(at, x, y, z)),
+            Difference(c) => c[0].contains(at, x, y, z) && !c[1..].iter().any(|s| s.contains(at, x, y, z)),
         }
     }
 
@@ -71,9 +72,12 @@ impl Solid {
     }
 }
 
+/// Where the spheres are.
+type Places = [([f64; 3], f64); 3];
+
 /// The depths where the ray through (x, y) enters and leaves sphere `i`.
-fn interval(i: usize, x: f64, y: f64) -> Option<(f64, f64)> {
-    let ([cx, cy, cz], r) = SPHERES[i];
+fn interval(at: &Places, i: usize, x: f64, y: f64) -> Option<(f64, f64)> {
+    let ([cx, cy, cz], r) = at[i];
     let d2 = (x - cx).powi(2) + (y - cy).powi(2);
     (d2 < r * r).then(|| {
         let h = (r * r - d2).sqrt();
@@ -85,21 +89,26 @@ fn interval(i: usize, x: f64, y: f64) -> Option<(f64, f64)> {
 /// boundary of `solid` beyond depth `near` (where inside changes), plus
 /// the plain spheres `plain`, which bound nothing; black where nothing is.
 fn first_boundary(solid: &Solid, plain: &[usize], near: f64, x: f64, y: f64) -> [f64; 3] {
+    first_boundary_at(&SPHERES, solid, plain, near, x, y)
+}
+
+/// [`first_boundary`] with the spheres placed at `at`.
+fn first_boundary_at(at: &Places, solid: &Solid, plain: &[usize], near: f64, x: f64, y: f64) -> [f64; 3] {
     let mut used = vec![];
     solid.spheres(&mut used);
     let mut ends: Vec<(f64, usize)> = used
         .iter()
-        .filter_map(|&i| interval(i, x, y).map(|(a, b)| [(a, i), (b, i)]))
+        .filter_map(|&i| interval(at, i, x, y).map(|(a, b)| [(a, i), (b, i)]))
         .flatten()
         .filter(|&(z, _)| z > near)
         .collect();
     ends.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut seen = ends
         .iter()
-        .find(|&&(z, _)| solid.contains(x, y, z - 1e-9) != solid.contains(x, y, z + 1e-9))
+        .find(|&&(z, _)| solid.contains(at, x, y, z - 1e-9) != solid.contains(at, x, y, z + 1e-9))
         .copied();
     for &i in plain {
-        if let Some((a, _)) = interval(i, x, y).filter(|&(a, _)| a > near) {
+        if let Some((a, _)) = interval(at, i, x, y).filter(|&(a, _)| a > near) {
             if seen.is_none_or(|(z, _)| a < z) {
                 seen = Some((a, i));
             }
@@ -236,4 +245,68 @@ fn overlapping_spheres_show_the_first_boundary_of_each_combination() {
     }
     let _ = std::fs::remove_dir_all(&dir);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A subtracted sphere moving across the shutter: each pixel is the
+/// closed form averaged over its area and the shutter (the box filter and
+/// 4×4 samples a pixel, each at its own time), within what sixteen
+/// stratified samples can resolve.
+#[test]
+fn a_moving_solid_blurs_as_its_closed_form_does() {
+    let dir = scratch("solids-moving");
+    let image = dir.join("moving.png");
+    let ([x, y, z], r) = SPHERES[1];
+    let shift = 0.5;
+    let rib = format!(
+        "Format {SIZE} {SIZE} 1\nScreenWindow -{HALF_WIDTH} {HALF_WIDTH} -{HALF_WIDTH} {HALF_WIDTH}\n\
+         Projection \"orthographic\"\nPixelSamples 4 4\nPixelFilter \"box\" 1 1\nQuantize \"rgba\" 255 0 255 0\n\
+         Shutter 0 1\nDisplay \"{}\" \"png\" \"rgb\"\nWorldBegin\nSurface \"constant\"\n\
+         SolidBegin \"difference\"\n{}\
+         SolidBegin \"primitive\" AttributeBegin Color 0 1 0 MotionBegin [0 1] Translate {x} {y} {z} Translate {} {y} {z} MotionEnd\n\
+         Sphere {r} -{r} {r} 360 AttributeEnd SolidEnd\nSolidEnd\nWorldEnd\n",
+        image.display(),
+        {
+            let mut a = String::new();
+            Sphere(0).rib(&mut a);
+            a
+        },
+        x + shift
+    );
+    let pixels = render_rib(&dir, &rib, &image);
+    let solid = Difference(vec![Sphere(0), Sphere(1)]);
+    let (mut sum, mut worst, mut moving, mut sum_moving) = (0.0, 0.0f64, 0, 0.0);
+    for j in 0..SIZE {
+        for i in 0..SIZE {
+            let mut want = [0.0; 3];
+            let steps = 8;
+            for k in 0..steps * steps {
+                let t = (k as f64 + 0.5) / (steps * steps) as f64;
+                let mut at = SPHERES;
+                at[1].0[0] += shift * t;
+                let (px, py) = screen(
+                    i as f64 + ((k % steps) as f64 + 0.5) / steps as f64,
+                    j as f64 + ((k / steps) as f64 + 0.5) / steps as f64,
+                );
+                let c = first_boundary_at(&at, &solid, &[], 0.1, px, py);
+                for ch in 0..3 {
+                    want[ch] += c[ch] / (steps * steps) as f64;
+                }
+            }
+            let got = pixels[(j * SIZE + i) as usize];
+            let e = (0..3).map(|ch| (got[ch] - want[ch]).abs()).fold(0.0, f64::max);
+            sum += e;
+            worst = worst.max(e);
+            if want.iter().any(|&c| c > 0.05 && c < 0.95) {
+                moving += 1;
+                sum_moving += e;
+            }
+        }
+    }
+    let mean = sum / (SIZE * SIZE) as f64;
+    let mean_moving = sum_moving / moving.max(1) as f64;
+    eprintln!("moving: mean error {mean:.4} ({mean_moving:.4} over the {moving} blurred pixels), worst pixel {worst:.3}");
+    assert!(moving > 400, "only {moving} pixels are blurred");
+    assert!(mean < 0.005 && mean_moving < 0.05, "mean error {mean}, {mean_moving} where blurred");
+    // Sixteen samples a pixel resolve a blur to about a sixteenth.
+    assert!(worst < 0.35, "a pixel is off by {worst}");
 }
