@@ -310,3 +310,109 @@ fn a_moving_solid_blurs_as_its_closed_form_does() {
     // Sixteen samples a pixel resolve a blur to about a sixteenth.
     assert!(worst < 0.35, "a pixel is off by {worst}");
 }
+
+/// The example scene (examples/solids/solids.rib), smaller, renders
+/// without a message: its solids are all closed, its operations known.
+#[test]
+fn the_example_scene_renders_without_a_word() {
+    let dir = scratch("solids-example");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/solids/solids.rib");
+    let text = std::fs::read_to_string(root).unwrap();
+    assert!(text.contains("Format 640 400 1") && text.contains("SolidBegin \"difference\""));
+    let image = dir.join("solids.png");
+    let text = text
+        .replace("Format 640 400 1", "Format 160 100 1")
+        .replace("PixelSamples 4 4", "PixelSamples 2 2")
+        .replace("\"solids.png\"", &format!("\"{}\"", image.display()));
+    let rib = dir.join("solids.rib");
+    std::fs::write(&rib, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_sheen"))
+        .arg("render")
+        .arg(&rib)
+        .env("SHEEN_SHADER_CACHE", "off")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "sheen failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stderr.is_empty(), "unexpected messages:\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(image.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Partly transparent solids: every boundary of the combined solid along
+/// the ray is seen, front to back, each through those before it (with
+/// opacity ½ each, the k-th from the front adds ½ᵏ of its colour), and
+/// the crossings inside the result or outside it are not seen at all.
+#[test]
+fn partly_transparent_solids_show_each_boundary_of_the_result() {
+    let cases = [
+        ("difference", Difference(vec![Sphere(0), Sphere(1)])),
+        ("intersection", Intersection(vec![Sphere(0), Sphere(1), Sphere(2)])),
+    ];
+    let dir = scratch("solids-transparent");
+    let mut rib = format!(
+        "Format {SIZE} {SIZE} 1\nScreenWindow -{HALF_WIDTH} {HALF_WIDTH} -{HALF_WIDTH} {HALF_WIDTH}\n\
+         Projection \"orthographic\"\nPixelSamples 4 4\nPixelFilter \"box\" 1 1\nQuantize \"rgba\" 255 0 255 0\n"
+    );
+    for (k, (name, solid)) in cases.iter().enumerate() {
+        rib.push_str(&format!(
+            "FrameBegin {k}\nDisplay \"{}\" \"png\" \"rgb\"\nWorldBegin\nSurface \"constant\"\nOpacity 0.5 0.5 0.5\n",
+            dir.join(format!("{name}.png")).display()
+        ));
+        solid.rib(&mut rib);
+        rib.push_str("WorldEnd\nFrameEnd\n");
+    }
+    let rib_path = dir.join("transparent.rib");
+    std::fs::write(&rib_path, &rib).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_sheen")).arg("render").arg(&rib_path).output().unwrap();
+    assert!(out.status.success() && out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    // Every boundary of `solid` along the ray through (x, y), composited.
+    let expect = |solid: &Solid, x: f64, y: f64| -> [f64; 3] {
+        let mut used = vec![];
+        solid.spheres(&mut used);
+        let mut ends: Vec<(f64, usize)> = used
+            .iter()
+            .filter_map(|&i| interval(&SPHERES, i, x, y).map(|(a, b)| [(a, i), (b, i)]))
+            .flatten()
+            .collect();
+        ends.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (mut c, mut through) = ([0.0; 3], 1.0);
+        for (z, i) in ends {
+            if solid.contains(&SPHERES, x, y, z - 1e-9) != solid.contains(&SPHERES, x, y, z + 1e-9) {
+                through *= 0.5;
+                for ch in 0..3 {
+                    c[ch] += through * COLOURS[i][ch];
+                }
+            }
+        }
+        c
+    };
+    for (name, solid) in &cases {
+        let pixels = read_png(&dir.join(format!("{name}.png")));
+        let (mut checked, mut wrong, mut layered) = (0, 0, 0);
+        for j in 0..SIZE {
+            for i in 0..SIZE {
+                let (x, y) = screen(i as f64 + 0.5, j as f64 + 0.5);
+                let want = expect(solid, x, y);
+                let steady = (0..=8).all(|a| {
+                    (0..=8).all(|b| {
+                        let (x, y) =
+                            screen(i as f64 - 0.5 + a as f64 * 0.25, j as f64 - 0.5 + b as f64 * 0.25);
+                        expect(solid, x, y) == want
+                    })
+                });
+                if !steady {
+                    continue;
+                }
+                checked += 1;
+                // Seen through one boundary to another of another colour.
+                layered += (want.iter().filter(|&&v| v > 0.0).count() > 1) as usize;
+                let got = pixels[(j * SIZE + i) as usize];
+                wrong += (0..3).any(|ch| (got[ch] - want[ch]).abs() > 2.0 / 255.0) as usize;
+            }
+        }
+        eprintln!("{name}: {checked} pixels checked, {layered} through two colours, {wrong} wrong");
+        assert!(layered > 300, "{name}: only {layered} pixels see two colours");
+        assert_eq!(wrong, 0, "{name}: {wrong} of {checked} pixels wrong");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

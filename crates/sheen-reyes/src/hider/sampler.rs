@@ -398,12 +398,20 @@ impl BucketSampler {
         self.head.resize(n, NONE);
         self.pool.clear();
         (self.near, self.far) = (settings.near, settings.far);
+        if self.solids.is_some() {
+            self.begin_solids(n);
+        }
+    }
+
+    /// Empties the crossings for a bucket of `n` samples of a frame with
+    /// solids (apart, so that frames without keep their code as it was).
+    #[cold]
+    #[inline(never)]
+    fn begin_solids(&mut self, n: usize) {
         self.crossings.clear();
         self.crossing_aov.clear();
         self.solid_head.clear();
-        if self.solids.is_some() {
-            self.solid_head.resize(n, NONE);
-        }
+        self.solid_head.resize(n, NONE);
     }
 
     /// Samples every live micropolygon of `grid` that meets the region.
