@@ -31,6 +31,13 @@
 //! "min" need surfaces hidden behind opaque ones, so they turn the opaque-z
 //! shortcut off.
 //!
+//! Surfaces of solids (constructive solid geometry) take a path of their
+//! own: every sample under one of their micropolygons records a crossing,
+//! hidden or not, placed for the sample's time and lens point like the
+//! blurred path's exact test; at the end of the bucket the crossings that
+//! bound the combined solid become ordinary hits (`solids.rs`). Grids of
+//! other surfaces never go near it.
+//!
 //! The sampler does not care where micropolygons come from: a bucket is
 //! begun, any number of shaded grids are added to it, and it is resolved.
 //! Every result is a pure function of the sample positions (from pixel
