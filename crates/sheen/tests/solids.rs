@@ -312,7 +312,8 @@ fn a_moving_solid_blurs_as_its_closed_form_does() {
 }
 
 /// The example scene (examples/solids/solids.rib), smaller, renders
-/// without a message: its solids are all closed, its operations known.
+/// without a message (its solids are all closed, its operations known),
+/// and to the same bytes on one thread as on two.
 #[test]
 fn the_example_scene_renders_without_a_word() {
     let dir = scratch("solids-example");
@@ -326,15 +327,19 @@ fn the_example_scene_renders_without_a_word() {
         .replace("\"solids.png\"", &format!("\"{}\"", image.display()));
     let rib = dir.join("solids.rib");
     std::fs::write(&rib, text).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_sheen"))
-        .arg("render")
-        .arg(&rib)
-        .env("SHEEN_SHADER_CACHE", "off")
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "sheen failed:\n{}", String::from_utf8_lossy(&out.stderr));
-    assert!(out.stderr.is_empty(), "unexpected messages:\n{}", String::from_utf8_lossy(&out.stderr));
-    assert!(image.exists());
+    let mut images = vec![];
+    for threads in ["1", "2"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_sheen"))
+            .args(["render", "--threads", threads])
+            .arg(&rib)
+            .env("SHEEN_SHADER_CACHE", "off")
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "sheen failed:\n{}", String::from_utf8_lossy(&out.stderr));
+        assert!(out.stderr.is_empty(), "unexpected messages:\n{}", String::from_utf8_lossy(&out.stderr));
+        images.push(std::fs::read(&image).unwrap());
+    }
+    assert!(images[0] == images[1], "the image depends on the number of threads");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
