@@ -193,10 +193,11 @@ fn polygon_distance(loops: &[Vec<Vec3>], p: Vec3) -> f32 {
     let mut n = Vec3::splat(0.0);
     for i in 0..outline.len() {
         let (a, b) = (outline[i], outline[(i + 1) % outline.len()]);
-        n = n + Vec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+        n += Vec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
     }
     let len = n.length();
-    if !(len > 0.0) {
+    // A polygon of no area (or NaN) has only its edges.
+    if len.is_nan() || len <= 0.0 {
         return to_edges;
     }
     let n = n * (1.0 / len);
