@@ -23,6 +23,7 @@
 
 mod area_lights;
 mod attributes;
+mod closure;
 mod cond;
 pub mod frame;
 mod geometry;
@@ -34,6 +35,7 @@ pub mod plugins;
 mod primvars;
 mod scene;
 mod shaders;
+mod solids;
 pub mod stdlib;
 mod teapot;
 mod transforms;

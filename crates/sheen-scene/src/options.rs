@@ -69,6 +69,7 @@ impl Scene<'_> {
                 },
                 lights,
                 primitives: Vec::new(),
+                solids: Vec::new(),
                 coordinate_systems: spaces,
             },
             camera_to_world,
@@ -77,6 +78,7 @@ impl Scene<'_> {
             objects: HashMap::new(),
             archives: HashMap::new(),
             area_lights: Vec::new(),
+            solids: Vec::new(),
         });
         self.state.ctm = Matrix::IDENTITY;
         self.state.ctm_keys.clear();

@@ -10,6 +10,7 @@ use crate::layers::LayerGroup;
 use crate::motion::Motion;
 use crate::primvars::{prim_vars, ClassCounts};
 use crate::shaders::{bind, prman_background_params, LoadError, ShaderLoader};
+use crate::solids::SolidBook;
 use sheen_diag::{Diagnostic, Reporter, Severity, SourceMap, Span};
 use sheen_math::Matrix;
 use sheen_rib::{
@@ -75,6 +76,9 @@ pub(crate) struct GraphicsState {
     pub displacement_layers: Option<Arc<LayerGroup>>,
     /// The current layered light (`None` once a `LightSource` follows).
     pub light_layers: Option<Arc<LayerGroup>>,
+    /// The innermost solid (`SolidBegin` block) open, as an index into
+    /// the frame's solids.
+    pub solid: Option<u32>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -134,6 +138,9 @@ pub(crate) struct World {
     pub archives: HashMap<String, Recording>,
     /// The area lights declared in this world block.
     pub area_lights: Vec<crate::area_lights::PendingAreaLight>,
+    /// Beside each of the frame's solids, what is kept of it while the
+    /// world is read.
+    pub solids: Vec<SolidBook>,
 }
 
 /// The RenderMan Interface state machine. Feed it requests through [`Ri`]
@@ -225,6 +232,7 @@ impl<'a> Scene<'a> {
                 surface_layers: None,
                 displacement_layers: None,
                 light_layers: None,
+                solid: None,
             },
             blocks: Vec::new(),
             world: None,
@@ -296,6 +304,14 @@ impl<'a> Scene<'a> {
         self.finish_motion_at_end();
         self.finish_branches();
         if let Some(b) = self.blocks.iter().find(|b| b.kind == BlockKind::World) {
+            for solid in self.blocks.iter().filter(|b| b.kind == BlockKind::Solid) {
+                self.reporter.report(
+                    Diagnostic::warning(
+                        "this `SolidBegin` is never closed by a `SolidEnd`: the solid ends with the file",
+                    )
+                    .at(solid.begin),
+                );
+            }
             self.reporter.report(
                 Diagnostic::error(
                     "this world block is not closed: `WorldEnd` is missing at the end of the file",
@@ -465,7 +481,15 @@ impl<'a> Scene<'a> {
                 self.state.ctm = b.state.ctm;
                 self.state.ctm_keys = b.state.ctm_keys;
             }
-            BlockKind::Attribute | BlockKind::Solid | BlockKind::Barrier => {
+            BlockKind::Solid => {
+                let closed = self.state.solid.filter(|&s| Some(s) != b.state.solid);
+                if let Some(solid) = closed {
+                    self.solid_closed(solid);
+                }
+                self.leave_area_light(b.state.attributes.area_light);
+                self.state = b.state;
+            }
+            BlockKind::Attribute | BlockKind::Barrier => {
                 self.leave_area_light(b.state.attributes.area_light);
                 self.state = b.state;
             }
@@ -639,25 +663,9 @@ impl Ri for Scene<'_> {
     }
 
     fn solid_begin(&mut self, operation: &str, at: Loc) {
-        if self.refused_in_motion("SolidBegin", at) {
-            return;
+        if !self.refused_in_motion("SolidBegin", at) {
+            self.begin_solid(operation, at);
         }
-        if !matches!(operation, "primitive" | "union" | "intersection" | "difference") {
-            self.error(
-                format!(
-                    "unknown solid operation `{operation}`; expected \"primitive\", \"union\", \"intersection\" or \"difference\""
-                ),
-                at.arg(0),
-            );
-        }
-        self.warn_once(
-            format!("solids in file {}", at.request.file.0),
-            "constructive solid geometry is not supported yet: the surfaces of solids render as a union"
-                .into(),
-            at.request,
-            "later solids in this file are treated the same without a warning".into(),
-        );
-        self.begin(BlockKind::Solid, at.request);
     }
 
     fn solid_end(&mut self, at: Loc) {
