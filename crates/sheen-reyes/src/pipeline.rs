@@ -77,6 +77,12 @@ pub(crate) fn render_outputs(
         search_path: frame.options.search_paths.get("texture").to_string(),
         shadow_bias: frame.options.shadow_bias,
     });
+    // What the frame's shaders bake, written when the frame is done.
+    let bakes = sheen_tex::bake::BakeStore::new(
+        frame.camera.world_to_camera,
+        camera.camera_to_screen,
+        [camera.xres as f32, camera.yres as f32, 1.0],
+    );
     let max_ray_depth = setup::max_ray_depth(&frame.options, reporter);
     let nonfinite = NonFiniteTally::new();
     let unlit = ShadingEnv {
@@ -89,6 +95,7 @@ pub(crate) fn render_outputs(
         clipping: (camera.near, camera.far),
         options: &options,
         textures: Some(&textures),
+        bakes: Some(&bakes),
         max_ray_depth,
         shutter: setup.shutter,
         loop_budget: frame.options.loop_iterations,
@@ -100,7 +107,9 @@ pub(crate) fn render_outputs(
     let tracer = SceneTracer::new(frame, &objects, &motion, &reaches, setup, &unlit);
     let env = ShadingEnv { tracer: Some(&tracer), ..unlit };
     let trace_setup = t0.elapsed();
-    let shader = Shader { objects: &objects, motion: &motion, env: &env, setup, outputs };
+    let unculled: Vec<Unculled> = objects.iter().map(|o| Unculled::of(o.attributes())).collect();
+    let shader =
+        Shader { objects: &objects, motion: &motion, env: &env, setup, outputs, unculled: &unculled };
     let sample_outputs = SampleOutputs {
         shutter: setup.samples.motion.then_some(setup.shutter),
         depth: outputs.needs_depth,
@@ -169,7 +178,19 @@ pub(crate) fn render_outputs(
     stats.shade_cpu = Duration::from_nanos(timers.shade.into_inner());
     stats.sample_cpu = Duration::from_nanos(timers.sample.into_inner());
     stats.filter_cpu = Duration::from_nanos(timers.filter.into_inner());
+    write_bakes(bakes, reporter);
     images
+}
+
+/// Writes the point clouds and bake files the frame's shaders baked
+/// (rsl2.md §8), each whole, so a later frame reads them complete.
+fn write_bakes(bakes: sheen_tex::bake::BakeStore, reporter: &dyn Reporter) {
+    for (name, result) in bakes.finish() {
+        match result {
+            Ok(_) => {}
+            Err(e) => reporter.report(Diagnostic::error(format!("baking `{name}`: {e}"))),
+        }
+    }
 }
 
 /// CPU time summed over threads, in nanoseconds.
@@ -602,7 +623,8 @@ impl Stream {
         } else {
             for &id in list {
                 let slot = &self.slots[id as usize];
-                if !work.sampler.hidden(slot.raster, slot.near) {
+                let unculled = shader.unculled.get(slot.job.object).is_some_and(|u| u.hidden);
+                if unculled || !work.sampler.hidden(slot.raster, slot.near) {
                     if let Some(grid) = self.grid(id, row, shader, shading) {
                         work.sampler.add_grid(&grid);
                     }
@@ -881,8 +903,29 @@ struct Shaded {
     culled: bool,
 }
 
+/// What a primitive asks to be shaded even though it would be culled
+/// (`Attribute "cull" "hidden" 0` and `"backfacing" 0`, as baking passes
+/// ask, so every surface bakes its points).
+#[derive(Clone, Copy, Default)]
+struct Unculled {
+    hidden: bool,
+    backfacing: bool,
+}
+
+impl Unculled {
+    fn of(a: &sheen_scene::Attributes) -> Unculled {
+        let off = |key: &str| match a.user(key) {
+            Some(sheen_rsl::ParamValue::Floats(v)) => v.first() == Some(&0.0),
+            _ => false,
+        };
+        Unculled { hidden: off("cull:hidden"), backfacing: off("cull:backfacing") }
+    }
+}
+
 /// Dices, shades and busts jobs.
 struct Shader<'a> {
+    /// Per object, the culling it turned off.
+    unculled: &'a [Unculled],
     objects: &'a [Object<'a>],
     motion: &'a [Movement],
     env: &'a ShadingEnv<'a>,
@@ -939,6 +982,10 @@ impl Shader<'_> {
             let user_normals = object.primitive.geometry.vars().get("N").is_some();
             match facing_away(grid, camera.orthographic, user_normals) {
                 Some(away) => Some(away),
+                // Shaded all the same (to bake), drawn nowhere.
+                None if self.unculled.get(job.object).is_some_and(|u| u.backfacing) => {
+                    Some(vec![true; points])
+                }
                 None => return Shaded { grid: None, points, culled: true },
             }
         } else {

@@ -26,6 +26,8 @@ pub(crate) struct Exec<'a> {
     pub n: usize,
     pub nu: usize,
     pub nv: usize,
+    /// The grid is shaded at its micropolygons' centres ([`crate::Grid::centred`]).
+    pub centred: bool,
     /// The grid's parametric steps (of its first block).
     pub du: f32,
     pub dv: f32,

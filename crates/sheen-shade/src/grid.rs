@@ -108,6 +108,9 @@ pub struct Grid {
     pub(crate) globals: Vec<Vec<f32>>,
     /// User variables bound by name to shader parameters.
     pub primvars: Vec<PrimVarPlane>,
+    /// Moved to its micropolygons' centres ([`Grid::move_to_centres`]):
+    /// its last row and column of points lie beyond the surface.
+    pub centred: bool,
 }
 
 impl Grid {
@@ -130,6 +133,7 @@ impl Grid {
         self.nu = nu;
         self.nv = nv;
         self.blocks = blocks;
+        self.centred = false;
         let n = nu * nv * blocks;
         self.globals.resize_with(Global::ALL.len(), Vec::new);
         for g in Global::ALL {
@@ -165,6 +169,7 @@ impl Grid {
         if self.blocks != 1 || nu < 2 || nv < 2 {
             return;
         }
+        self.centred = true;
         let n = nu * nv;
         // Each plane is rewritten into `out`, which then takes its place.
         let mut out = Vec::new();

@@ -63,6 +63,9 @@ pub struct ShadingEnv<'a> {
     pub options: &'a [(String, ParamValue)],
     /// Texture, environment and shadow maps (`None`: every map is missing).
     pub textures: Option<&'a sheen_tex::TextureCache>,
+    /// Where `bake3d` and `bake` put what they write (`None`: nothing is
+    /// baked).
+    pub bakes: Option<&'a sheen_tex::bake::BakeStore>,
     /// What shaders' rays are traced with (`None`: every ray misses).
     pub tracer: Option<&'a dyn RayTracer>,
     /// `Option "trace" "maxdepth"`: the most rays deep a shading can be.
@@ -97,6 +100,7 @@ impl<'a> ShadingEnv<'a> {
             clipping: (1e-10, 1e38),
             options: &[],
             textures: None,
+            bakes: None,
             tracer: None,
             max_ray_depth: 10,
             shutter: (0.0, 0.0),
@@ -601,6 +605,7 @@ impl ShadingContext {
             n,
             nu: grid.nu,
             nv: grid.nv,
+            centred: grid.centred,
             du,
             dv,
             steps: &self.steps,

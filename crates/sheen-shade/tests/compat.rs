@@ -112,18 +112,30 @@ fn random_into_a_uniform_is_one_value_and_elsewhere_one_a_point() {
 }
 
 #[test]
-fn bake_warns_once_and_writes_nothing() {
-    let prog = program(r#"surface t() { bake("out.bake", s, t, Cs); bake("out.bake", s, t, 1); Ci = 1; }"#);
+fn bake_writes_one_record_per_point() {
+    let prog = program(r#"surface t() { bake("out.bake", s, t, Cs); Ci = 1; }"#);
     let mut grid = Grid::new(2, 1);
+    for (i, s) in [0.25f32, 0.75].into_iter().enumerate() {
+        grid.set1(Global::s, i, s);
+        grid.set1(Global::t, i, 0.5);
+    }
     let object = ObjectInfo { name: "t".into(), ..Default::default() };
     let binding = ShaderBinding { program: &prog, overrides: &[], shader_to_world: Matrix::IDENTITY };
     let shaders = GridShaders { surface: Some(binding), ..Default::default() };
     let reporter = CollectingReporter::default();
-    let env = ShadingEnv { coordinate_systems: &[], ..ShadingEnv::new(&reporter) };
+    let dir = std::env::temp_dir().join(format!("sheen-shade-bake-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("out.bake");
+    let prog = program(&format!(r#"surface t() {{ bake("{}", s, t, Cs); Ci = 1; }}"#, file.display()));
+    let binding = ShaderBinding { program: &prog, ..binding };
+    let shaders = GridShaders { surface: Some(binding), ..shaders };
+    let store = sheen_tex::bake::BakeStore::new(Matrix::IDENTITY, Matrix::IDENTITY, [1.0; 3]);
+    let env = ShadingEnv { coordinate_systems: &[], bakes: Some(&store), ..ShadingEnv::new(&reporter) };
     ShadingContext::new().shade(&env, &object, &mut grid, &shaders);
-    let w: Vec<String> = reporter.take().into_iter().map(|d| d.message).collect();
-    assert_eq!(w.len(), 1, "{w:?}");
-    assert!(w[0].contains("`bake()` (2-D texture baking) is not supported yet"), "{w:?}");
+    assert!(reporter.take().is_empty());
+    assert_eq!(store.finish().len(), 1);
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert_eq!(text, "Aqsis bake file\n3\n0.25 0.5 1 1 1\n0.75 0.5 1 1 1\n");
     assert_eq!(grid.get3(Global::Ci, 1), Vec3::splat(1.0));
 }
 

@@ -288,6 +288,8 @@ const SHARD_MIN: usize = 256 << 10;
 pub struct TextureCache {
     options: CacheOptions,
     opened: Mutex<HashMap<String, Arc<OnceLock<Arc<Opened>>>>>,
+    /// Point clouds by name (`clouds.rs`).
+    pub(crate) clouds: crate::clouds::CloudTable,
     shards: Vec<Mutex<Shard>>,
     resident: AtomicUsize,
     peak: AtomicUsize,
@@ -301,6 +303,7 @@ impl TextureCache {
         TextureCache {
             options,
             opened: Mutex::new(HashMap::new()),
+            clouds: Default::default(),
             shards: (0..shards).map(|_| Mutex::new(Shard::new())).collect(),
             resident: AtomicUsize::new(0),
             peak: AtomicUsize::new(0),

@@ -7,7 +7,10 @@
 //! extent ([`Footprint`]), and the facts `textureinfo` reports. The
 //! [`make`] module writes Sheen's files (`sheen txmake`, `MakeTexture`,
 //! `MakeLatLongEnvironment`, `MakeCubeFaceEnvironment`, `MakeShadow`) and
-//! the depth maps of shadow passes ([`DepthMap`]).
+//! the depth maps of shadow passes ([`DepthMap`]). Point clouds
+//! ([`points`]: PRMan's `.ptc` as Partio reads it) are read for
+//! `texture3d` and point-based occlusion ([`pointbased`]) through the same
+//! cache, and [`bake`] gathers what a frame's `bake3d` and `bake` write.
 //!
 //! Guarantees: one [`TextureCache`] serves every thread; it loads tiles of
 //! Sheen's files on demand and never holds more of them than its memory
@@ -37,20 +40,27 @@
 //! wrap modes say what lies outside [0, 1). Any other image is read whole
 //! and mip-mapped in memory when first used ([`Opened::note`] says so).
 
+pub mod bake;
 mod cache;
+mod clouds;
 mod depth;
 mod file;
 mod image;
 mod lookup;
 pub mod make;
 mod mipmap;
+mod nearest;
+pub mod pointbased;
+pub mod points;
 
 pub use cache::{CacheOptions, CacheStats, Opened, Report, Sampler, Texture, TextureCache, TileSource};
+pub use clouds::{LoadedCloud, OpenedCloud};
 pub use depth::{DepthMap, ZFILE_MAGIC};
 pub use file::{level_sizes, TextureMeta, TiffTags, TileData, TILE};
 pub use image::{read_image, Image};
 pub use lookup::{cube_face_camera, latlong_st, Filter, Footprint, LookupOptions};
 pub use mipmap::{ResampleFilter, Resize, Shape};
+pub use nearest::{KdTree, Lookup3d, FILTER_POINTS};
 
 use std::fmt;
 

@@ -75,9 +75,38 @@ fn resized(image: Image, s: &TextureSettings) -> Image {
     }
 }
 
-/// `MakeTexture` / `sheen txmake`: a mip-mapped texture of `input`.
+/// `MakeTexture` / `sheen txmake`: a mip-mapped texture of `input` (a
+/// picture, or a 2-D bake file, made [`DEFAULT_BAKE_RES`] texels square).
 pub fn make_texture(input: &Path, output: &Path, s: &TextureSettings) -> Result<TextureMeta, TexError> {
+    if is_bake_file(input) {
+        return make_baked(input, output, DEFAULT_BAKE_RES, s);
+    }
     make_2d(TextureKind::Plain, input, output, s)
+}
+
+/// The size of a texture made from a bake file when none is asked for
+/// (as `teqser -bake`).
+pub const DEFAULT_BAKE_RES: u32 = 128;
+
+/// Whether `path` is a 2-D bake file (by its first line).
+pub fn is_bake_file(path: &Path) -> bool {
+    let mut head = [0u8; 15];
+    std::fs::File::open(path)
+        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head))
+        .is_ok_and(|_| head == *crate::bake::BAKE_MAGIC.as_bytes())
+}
+
+/// A `res`×`res` mip-mapped texture of the records of the 2-D bake file
+/// `input` (`bake()` in a shader; [`crate::bake::bake_image`]).
+pub fn make_baked(
+    input: &Path,
+    output: &Path,
+    res: u32,
+    s: &TextureSettings,
+) -> Result<TextureMeta, TexError> {
+    let (elements, records) = crate::bake::read_bake(input)
+        .map_err(|e| TexError::new(format!("cannot read `{}`: {e}", input.display())))?;
+    texture_from_image(TextureKind::Plain, crate::bake::bake_image(elements, &records, res), output, s)
 }
 
 /// `MakeLatLongEnvironment`: a latitude-longitude environment map

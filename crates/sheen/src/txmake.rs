@@ -5,6 +5,8 @@
 //! sheen txmake -envlatl [options] IN OUT         a lat-long environment map
 //! sheen txmake -envcube PX NX PY NY PZ NZ OUT    a cube-face environment map
 //! sheen txmake -shadow IN OUT                    a shadow map from a depth map
+//! sheen txmake [-bake RES] IN.bake OUT           a texture of a 2-D bake file
+//!                                     (`bake()`; RES texels square, 128)
 //! options: -mode|-smode|-tmode black|periodic|clamp   (default black)
 //!          -filter box|triangle|gaussian|catmull-rom|mitchell|sinc
 //!                                     (mitchell 2.5 wide; a named one 1)
@@ -14,7 +16,7 @@
 //! ```
 
 use sheen_diag::{Diagnostic, Reporter};
-use sheen_tex::make::{make_cube_face, make_latlong, make_shadow, make_texture, TextureSettings};
+use sheen_tex::make::{make_baked, make_cube_face, make_latlong, make_shadow, make_texture, TextureSettings};
 use sheen_tex::{ResampleFilter, Resize, SampleType, TextureMeta, Wrap};
 use std::path::Path;
 
@@ -47,6 +49,7 @@ fn parse_and_make(args: &[String]) -> Result<String, String> {
     let mut resize = Resize::None;
     let mut sample = None;
     let mut fov = 90.0f32;
+    let mut bake_res = None;
     let mut files: Vec<&str> = vec![];
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -85,6 +88,11 @@ fn parse_and_make(args: &[String]) -> Result<String, String> {
                     Resize::parse(v).ok_or(format!("`-resize` takes up, down, round or none, not `{v}`"))?;
             }
             "-fov" => fov = number(value("an angle in degrees")?)?,
+            "-bake" => {
+                let v = value("a size in texels")?;
+                bake_res = Some(bake_size(v)?);
+            }
+            bake if bake.starts_with("-bake=") => bake_res = Some(bake_size(&bake[6..])?),
             "-byte" => sample = Some(SampleType::U8),
             "-short" => sample = Some(SampleType::U16),
             "-float" => sample = Some(SampleType::F32),
@@ -110,7 +118,10 @@ fn parse_and_make(args: &[String]) -> Result<String, String> {
     }
     let out = Path::new(files[wanted - 1]);
     let meta = match kind {
-        Kind::Texture => make_texture(Path::new(files[0]), out, &settings),
+        Kind::Texture => match bake_res {
+            Some(res) => make_baked(Path::new(files[0]), out, res, &settings),
+            None => make_texture(Path::new(files[0]), out, &settings),
+        },
         Kind::LatLong => make_latlong(Path::new(files[0]), out, &settings),
         Kind::Cube => {
             let faces = [0, 1, 2, 3, 4, 5].map(|k| Path::new(files[k]));
@@ -123,6 +134,14 @@ fn parse_and_make(args: &[String]) -> Result<String, String> {
     }
     .map_err(|e| e.to_string())?;
     Ok(summary(out, &meta))
+}
+
+/// `-bake`'s size: 2 to 8192 texels (teqser takes 2 to 2048).
+fn bake_size(v: &str) -> Result<u32, String> {
+    v.parse::<u32>()
+        .ok()
+        .filter(|r| (2..=8192).contains(r))
+        .ok_or(format!("`-bake` takes a size from 2 to 8192 texels, not `{v}`"))
 }
 
 fn summary(out: &Path, m: &TextureMeta) -> String {

@@ -2,6 +2,7 @@
 //! name of `sheen_rsl::builtins`' signature table, each running over a
 //! whole grid.
 
+mod baking;
 mod color;
 mod derivs;
 mod filterstep;
@@ -100,6 +101,7 @@ fn lookup(imp: &str) -> Option<BuiltinFn> {
         .or_else(|| spaces::lookup(imp))
         .or_else(|| strings::lookup(imp))
         .or_else(|| texture::lookup(imp))
+        .or_else(|| baking::lookup(imp))
         .or_else(|| raytrace::lookup(imp))
         .or_else(|| filterstep::lookup(imp))
         .or_else(|| matrix::lookup(imp))

@@ -9,8 +9,9 @@
 //! from `trace`, full transmission, no occlusion, the environment (or
 //! black) from `indirectdiffuse`.
 //!
-//! Photon maps, `bake3d` and `texture3d` are not here yet: they give the
-//! neutral value with one warning.
+//! Photon maps are not here yet: they give the neutral value with one
+//! warning. Point-based `occlusion` and `indirectdiffuse` (a
+//! `"filename"` given) are in `baking.rs`.
 
 use super::rays::{
     bias_at, checked_ray, cone_direction, footprint, maxdist_at, options, point_seed, put_batch, ray_time,
@@ -38,16 +39,6 @@ pub(super) fn lookup(imp: &str) -> Option<BuiltinFn> {
         "indirectdiffuse" => indirectdiffuse,
         "photonmap" => |ex, rf, a, d| neutral(ex, rf, a, d, "photonmap", "photon maps", "black", 0.0),
         "caustic" => |ex, rf, a, d| neutral(ex, rf, a, d, "caustic", "photon maps", "black", 0.0),
-        "bake3d" => |ex, rf, a, d| neutral(ex, rf, a, d, "bake3d", "point clouds", "0 (nothing baked)", 0.0),
-        "texture3d" => {
-            |ex, rf, a, d| neutral(ex, rf, a, d, "texture3d", "point clouds", "0 (nothing found)", 0.0)
-        }
-        "bake" => |ex, _, _, _| {
-            ex.warn_once_per_shader(
-                "bake",
-                "`bake()` (2-D texture baking) is not supported yet: nothing is written",
-            )
-        },
         "rayinfo" => rayinfo,
         "raylevel" => |ex, rf, _, d| {
             if let Some(d) = d {
@@ -481,6 +472,10 @@ fn occlusion(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
         );
     }
     let args = &args[map_form as usize..];
+    if let Some(call) = super::baking::PointBasedCall::read(rf, args.get(3..).unwrap_or(&[])) {
+        super::baking::point_based(ex, rf, (args[0], args[1]), &call, dst, "occlusion");
+        return;
+    }
     let lanes = rf.lanes(dst);
     let mut d = rf.take(dst);
     d.fill(0.0);
@@ -577,16 +572,16 @@ fn occlusion(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
     write_outputs(ex, rf, &outputs);
 }
 
-/// Rays a point for a call with "pointbased" 1, whose sample count
-/// (usually 0) means nothing to a point cloud: 64, with one warning, as
-/// no point cloud is read.
+/// Rays a point for a call with "pointbased" 1 but no "filename" (a
+/// point cloud given is read in `baking.rs`), whose sample count (usually
+/// 0) means nothing: 64, with one warning.
 fn point_based_samples(ex: &mut Exec, o: &RayOptions, asked: f32, what: &str) -> f32 {
     if !o.point_based || asked >= 1.0 {
         return asked;
     }
     ex.warn_once_per_shader(
         &format!("{what} point-based"),
-        format!("point-based `{what}` reads no point cloud in Sheen: it traces 64 rays a point instead"),
+        format!("point-based `{what}` is given no \"filename\" of a point cloud: it traces 64 rays a point instead"),
     );
     64.0
 }
@@ -610,6 +605,12 @@ fn falloff(falloff: f32, mode: f32, t: f32, maxdist: f32) -> f32 {
 fn indirectdiffuse(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
     let Some(dst) = dst else { return };
     let image_form = !rf.s[args[0] as usize].is_empty();
+    if !image_form {
+        if let Some(call) = super::baking::PointBasedCall::read(rf, args.get(3..).unwrap_or(&[])) {
+            super::baking::point_based(ex, rf, (args[0], args[1]), &call, dst, "indirectdiffuse");
+            return;
+        }
+    }
     let lanes = rf.lanes(dst);
     let mut d = rf.take(dst);
     d.fill(0.0);
