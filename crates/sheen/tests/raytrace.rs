@@ -1089,10 +1089,10 @@ fn a_negative_bias_means_the_renderers_own() {
 }
 
 #[test]
-fn point_based_calls_trace_rays_instead_with_one_warning() {
+fn point_based_calls_without_a_cloud_trace_rays_instead_with_one_warning() {
     let shader = "surface tpb() {
         normal Nf = faceforward(normalize(N), I);
-        Ci = occlusion(P, Nf, 0, \"pointbased\", 1, \"filename\", \"cloud.ptc\");
+        Ci = occlusion(P, Nf, 0, \"pointbased\", 1);
         Oi = 1;
     }";
     let dir = scratch("point-based");
@@ -1101,7 +1101,7 @@ fn point_based_calls_trace_rays_instead_with_one_warning() {
     let warnings: Vec<&str> = stderr.lines().filter(|l| l.starts_with("warning")).collect();
     assert_eq!(
         warnings,
-        ["warning: in shader `tpb`: point-based `occlusion` reads no point cloud in Sheen: it traces 64 rays a point instead"]
+        ["warning: in shader `tpb`: point-based `occlusion` is given no \"filename\" of a point cloud: it traces 64 rays a point instead"]
     );
     rings(&frame, &pixels, 0.03, form_factor);
 }
