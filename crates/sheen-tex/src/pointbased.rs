@@ -339,21 +339,11 @@ pub struct MicroBuffer {
     base: f32,
 }
 
-/// cos and sin of the rim points' angles, k·2π/RIM.
-const RIM_COS: [f32; RIM] = [
-    1.0, 0.92388, 0.70711, 0.38268, 0.0, -0.38268, -0.70711, -0.92388, -1.0, -0.92388, -0.70711, -0.38268,
-    0.0, 0.38268, 0.70711, 0.92388,
-];
-const RIM_SIN: [f32; RIM] = [
-    0.0, 0.38268, 0.70711, 0.92388, 1.0, 0.92388, 0.70711, 0.38268, 0.0, -0.38268, -0.70711, -0.92388, -1.0,
-    -0.92388, -0.70711, -0.38268,
-];
-
 /// The axes of face f: the one it faces along, its sign, and the two
 /// across it (u, v).
 fn face_axes(f: usize) -> (usize, f32, usize, usize) {
     let a = f / 2;
-    let s = if f % 2 == 0 { 1.0 } else { -1.0 };
+    let s = if f.is_multiple_of(2) { 1.0 } else { -1.0 };
     let (b, c) = match a {
         0 => (1, 2),
         1 => (2, 0),
@@ -426,7 +416,7 @@ impl MicroBuffer {
     /// radius `r`.
     pub fn disc(&mut self, c: Vec3, m: Vec3, r: f32, colour: [f32; 3], sides: Sides) {
         let d2 = c.length_squared();
-        if !(r > 0.0) || !(d2 > 0.0) || !c.is_finite() {
+        if r.is_nan() || r <= 0.0 || d2.is_nan() || d2 <= 0.0 || !c.is_finite() {
             return;
         }
         // Nothing of a disc below the cone's base counts: its highest
@@ -476,7 +466,10 @@ impl MicroBuffer {
         let cm = c.dot(m);
         let res = self.res;
         let half = res as f32 * 0.5;
-        let rim: [Vec3; RIM] = std::array::from_fn(|k| c + (e1 * RIM_COS[k] + e2 * RIM_SIN[k]) * r);
+        let rim: [Vec3; RIM] = std::array::from_fn(|k| {
+            let (sin, cos) = (k as f32 * (2.0 * PI / RIM as f32)).sin_cos();
+            c + (e1 * cos + e2 * sin) * r
+        });
         for f in 0..6 {
             let (a, s, b, cc) = face_axes(f);
             // The texels the disc's rim projects within (all of the face
@@ -570,8 +563,8 @@ impl MicroBuffer {
             if w > 0.0 {
                 let w = w * self.solid[k];
                 occ += w * self.cover[k];
-                for j in 0..3 {
-                    col[j] += w * self.colour[k][j];
+                for (c, v) in col.iter_mut().zip(self.colour[k]) {
+                    *c += w * v;
                 }
                 total += w;
             }

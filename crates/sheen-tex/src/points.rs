@@ -295,7 +295,7 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), TexError
 /// itself, each over its range; (65535, 65535) is no normal.
 pub fn pack_normal(n: Vec3) -> (u16, u16) {
     let l = n.length();
-    if !(l > 0.0) || !n.is_finite() {
+    if l.is_nan() || l <= 0.0 || !n.is_finite() {
         return (65535, 65535);
     }
     let phi = ((n.x.atan2(n.y) / std::f32::consts::TAU + 0.5) * 65535.0 + 0.5) as i32;
