@@ -157,7 +157,7 @@ fn bake3d(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
     let mut records = Vec::with_capacity(lanes * stride);
     let mut written = vec![];
     let mut values: Vec<f32> = Vec::with_capacity(stride - 7);
-    let grid = lanes > 1 && nu * nv > 1 && lanes % (nu * nv) == 0;
+    let grid = lanes > 1 && nu * nv > 1 && lanes.is_multiple_of(nu * nv);
     for i in 0..lanes {
         if !(lanes == 1 || ex.masks.active(i)) || !kept_point(ex, i, interpolate && grid) {
             continue;
@@ -211,7 +211,7 @@ fn bake3d(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
                 }
             }
             p_out = sum_p * 0.25;
-            n = n * 0.25;
+            n *= 0.25;
             r = corners.iter().map(|&j| (pos(j) - p_out).length()).fold(0.0, f32::max);
         }
         if let Some(rr) = radius {
