@@ -12,14 +12,56 @@ use sheen_diag::Span;
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct File {
     pub items: Vec<Item>,
+    /// RSL 2.0 `struct` definitions, in source order; `BaseType::Struct(i)`
+    /// names `structs[i]`.
+    pub structs: Vec<StructDef>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Item {
     Shader(ShaderDef),
     Function(FunctionDef),
+    /// An RSL 2.0 shader class.
+    Class(ClassDef),
     /// A top-level construct that could not be parsed (already reported).
     Error(Span),
+}
+
+/// RSL 2.0 `struct name { members }` (PRMan 15). Members are declared like
+/// variables, each with a constant default.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StructDef {
+    pub name: Ident,
+    pub members: Vec<Member>,
+    pub span: Span,
+}
+
+/// One member variable of a struct or class: `[public] [uniform|varying]
+/// type name [= default]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Member {
+    pub public: bool,
+    pub ty: TypeSpec,
+    pub decl: Declarator,
+}
+
+/// RSL 2.0 `class name(params) { members; methods }` (PRMan 13.5): a shader
+/// object whose methods the renderer (or another shader) calls.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClassDef {
+    pub name: Ident,
+    pub params: Vec<Formal>,
+    pub members: Vec<Member>,
+    pub methods: Vec<Method>,
+    pub span: Span,
+}
+
+/// A method of a class: a function that is `public` (callable by other
+/// shaders and the renderer) or private.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Method {
+    pub public: bool,
+    pub def: FunctionDef,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -95,6 +137,10 @@ pub enum BaseType {
     Normal,
     Matrix,
     Void,
+    /// An RSL 2.0 struct: an index into [`File::structs`].
+    Struct(u32),
+    /// An RSL 2.0 shader handle (`shader s = getshader("name")`).
+    Shader,
     /// A name used as a type that is not one (already reported): whatever is
     /// declared with it has the error type, so its uses are not reported again.
     Error,
@@ -111,6 +157,8 @@ impl BaseType {
             BaseType::Normal => "normal",
             BaseType::Matrix => "matrix",
             BaseType::Void => "void",
+            BaseType::Struct(_) => "struct",
+            BaseType::Shader => "shader",
             BaseType::Error => "<error>",
         }
     }
@@ -362,6 +410,18 @@ pub enum ExprKind {
         ty: BaseType,
         space: Option<(String, Span)>,
         operand: Box<Expr>,
+    },
+    /// `base->member`: a member of a struct (RSL 2.0).
+    Member {
+        base: Box<Expr>,
+        member: Ident,
+    },
+    /// `base->method(args)`: a method of a struct, of the class itself
+    /// (`this`) or of another shader (RSL 2.0).
+    MethodCall {
+        base: Box<Expr>,
+        method: Ident,
+        args: Vec<Expr>,
     },
     /// `(a, b, c)` or the 16-element matrix literal; a parenthesised single
     /// expression is not a tuple.

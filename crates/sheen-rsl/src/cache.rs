@@ -23,7 +23,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 /// Bumped whenever the encoding or the IR changes meaning.
-const FORMAT: u32 = 5;
+const FORMAT: u32 = 6;
 const MAGIC: &[u8; 8] = b"SHEENSHC";
 
 /// A compile cache; `compile` is `sheen_rsl::compile` with memory. One cache
@@ -370,6 +370,7 @@ fn encode_code(w: &mut W, c: &Code, files: &[FileId]) {
         w.u32(index_of(&TYPES, &r.ty));
         w.opt(r.array);
         w.bool(r.varying);
+        w.bool(r.resizable);
         w.u32(index_of(&REG_KINDS, &r.kind));
         match &r.name {
             Some(n) => {
@@ -464,6 +465,7 @@ fn encode_inst(w: &mut W, inst: &Inst) {
         Inst::GatherElse { end_pc } => (32, vec![*end_pc]),
         Inst::GatherIterEnd { next_pc } => (33, vec![*next_pc]),
         Inst::GatherEnd => (34, vec![]),
+        Inst::ArrayOp { op, dst, array, arg } => (35, vec![*op as u32, o(dst), *array, o(arg)]),
     };
     w.u32(tag);
     w.u32(ops.len() as u32);
@@ -523,6 +525,12 @@ fn decode_inst(r: &mut R) -> Option<Inst> {
         32 => Inst::GatherElse { end_pc: at(0)? },
         33 => Inst::GatherIterEnd { next_pc: at(0)? },
         34 => Inst::GatherEnd,
+        35 => Inst::ArrayOp {
+            op: *crate::ir::ArrayOpKind::ALL.get(at(0)? as usize)?,
+            dst: o(1)?,
+            array: at(2)?,
+            arg: o(3)?,
+        },
         _ => return None,
     })
 }
@@ -602,9 +610,10 @@ fn decode_code(r: &mut R) -> Option<Code> {
         let ty = *TYPES.get(r.u32()? as usize)?;
         let array = r.opt()?;
         let varying = r.bool()?;
+        let resizable = r.bool()?;
         let kind = *REG_KINDS.get(r.u32()? as usize)?;
         let name = if r.bool()? { Some(r.str()?) } else { None };
-        c.regs.push(RegInfo { ty, array, varying, kind, name });
+        c.regs.push(RegInfo { ty, array, varying, kind, name, resizable });
     }
     for _ in 0..r.len()? {
         c.insts.push(decode_inst(r)?);
@@ -662,6 +671,7 @@ fn inst_in_range(i: &Inst, nregs: u32, ninsts: u32, nargs: u32) -> bool {
         Inst::Binary { dst, a, b, .. } | Inst::Select { dst, cond: a, a: b, .. } => r(dst) && r(a) && r(b),
         Inst::ArrayGet { dst, array, index } => r(dst) && r(array) && r(index),
         Inst::ArraySet { array, index, src } => r(array) && r(index) && r(src),
+        Inst::ArrayOp { dst, array, arg, .. } => o(dst) && r(array) && o(arg),
         Inst::Call { builtin, dst, start, len } => {
             (*builtin as usize) < crate::builtins::table().len()
                 && o(dst)

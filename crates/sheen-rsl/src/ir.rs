@@ -43,6 +43,10 @@ pub struct RegInfo {
     pub kind: RegKind,
     /// Source name, for variables (for `--emit ir` and messages).
     pub name: Option<String>,
+    /// An RSL 2.0 resizable array: `array` is its length at the start of a
+    /// run (0), and [`Inst::ArrayOp`] changes it — one length for the whole
+    /// grid, varying or not.
+    pub resizable: bool,
 }
 
 impl RegInfo {
@@ -242,6 +246,52 @@ impl BinOp {
     }
 }
 
+/// What [`Inst::ArrayOp`] does to its resizable array.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u32)]
+pub enum ArrayOpKind {
+    /// `resize(a, n)`: new elements are 0.
+    Resize,
+    /// `reserve(a, n)`: checks `n` like `resize`; the capacity is at least
+    /// the length, nothing else changes.
+    Reserve,
+    /// `push(a, x)`: one element more, `x` where points are active.
+    Push,
+    /// `pop(a)`: the last element (0 when empty), which is removed.
+    Pop,
+    /// `capacity(a)`.
+    Capacity,
+    /// `arraylength(a)`, of any array: one length for the whole grid.
+    Length,
+}
+
+impl ArrayOpKind {
+    pub const ALL: [ArrayOpKind; 6] = [
+        ArrayOpKind::Resize,
+        ArrayOpKind::Reserve,
+        ArrayOpKind::Push,
+        ArrayOpKind::Pop,
+        ArrayOpKind::Capacity,
+        ArrayOpKind::Length,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ArrayOpKind::Resize => "resize",
+            ArrayOpKind::Reserve => "reserve",
+            ArrayOpKind::Push => "push",
+            ArrayOpKind::Pop => "pop",
+            ArrayOpKind::Capacity => "capacity",
+            ArrayOpKind::Length => "arraylength",
+        }
+    }
+}
+
+/// The most floats one resizable array may hold on one grid (a varying
+/// array holds its elements for every point): 64 MB. `resize` or `push`
+/// past it stops at it, with an error at the call.
+pub const MAX_RESIZABLE_FLOATS: usize = 1 << 24;
+
 /// One instruction. Program counters (`*_pc`, `target`) index
 /// [`Code::insts`].
 #[derive(Clone, Debug, PartialEq)]
@@ -304,6 +354,15 @@ pub enum Inst {
         array: Reg,
         index: Reg,
         src: Reg,
+    },
+    /// An operation on a resizable array (`resize`, `push`, …): `arg` is
+    /// the new length or the pushed value, `dst` the result (the popped
+    /// element, a length or a capacity).
+    ArrayOp {
+        op: ArrayOpKind,
+        dst: Option<Reg>,
+        array: Reg,
+        arg: Option<Reg>,
     },
     /// A built-in function: `builtin` indexes [`crate::builtins::table`];
     /// its arguments are `args[start..start+len]`; `dst` is `None` for void
@@ -548,6 +607,9 @@ impl Code {
             Inst::Select { dst, cond, a, b } => format!("{} = {} ? {} : {}", r(dst), r(cond), r(a), r(b)),
             Inst::ArrayGet { dst, array, index } => format!("{} = {}[{}]", r(dst), r(array), r(index)),
             Inst::ArraySet { array, index, src } => format!("{}[{}] = {}", r(array), r(index), r(src)),
+            Inst::ArrayOp { op, dst, array, arg } => {
+                format!("{} = {}({}, {})", o(dst), op.name(), r(array), o(arg))
+            }
             Inst::Call { builtin, dst, start, len } => {
                 let a: Vec<String> =
                     self.args[*start as usize..(*start + *len) as usize].iter().map(r).collect();
@@ -639,7 +701,11 @@ impl fmt::Display for Code {
         writeln!(f, "; sheen-ir 1")?;
         for (i, r) in self.regs.iter().enumerate() {
             let class = if r.varying { "varying" } else { "uniform" };
-            let arr = r.array.map(|n| format!("[{n}]")).unwrap_or_default();
+            let arr = match r.array {
+                _ if r.resizable => "[]".to_string(),
+                Some(n) => format!("[{n}]"),
+                None => String::new(),
+            };
             let kind = format!("{:?}", r.kind).to_lowercase();
             write!(f, "reg %{i} {class} {}{arr} {kind}", r.ty.name())?;
             if let Some(n) = &r.name {

@@ -131,6 +131,7 @@ pub fn link_layers(
                         varying,
                         kind: RegKind::Global,
                         name: Some(g.name().to_string()),
+                        resizable: false,
                     });
                     code.globals.push((g, r));
                 }
@@ -231,7 +232,14 @@ pub fn link_layers(
 
 /// A register nothing refers to.
 fn dead_register() -> RegInfo {
-    RegInfo { ty: ValueType::Float, array: None, varying: false, kind: RegKind::Temp, name: None }
+    RegInfo {
+        ty: ValueType::Float,
+        array: None,
+        varying: false,
+        kind: RegKind::Temp,
+        name: None,
+        resizable: false,
+    }
 }
 
 /// `inst` with its registers mapped by `reg`, its program counters moved by
@@ -259,6 +267,9 @@ fn renumber(inst: &Inst, reg: &impl Fn(Reg) -> Reg, pc: u32, args: u32, param: u
         }
         Inst::Call { builtin, dst, start, len } => {
             Inst::Call { builtin, dst: o(dst), start: start + args, len }
+        }
+        Inst::ArrayOp { op, dst, array, arg } => {
+            Inst::ArrayOp { op, dst: o(dst), array: reg(array), arg: o(arg) }
         }
         Inst::Jump { target } => Inst::Jump { target: target + pc },
         Inst::JumpIfNot { cond, target } => Inst::JumpIfNot { cond: reg(cond), target: target + pc },

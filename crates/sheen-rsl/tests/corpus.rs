@@ -259,6 +259,15 @@ impl Seen {
                 self.expr(base);
                 self.expr(index);
             }
+            ExprKind::Member { base, .. } => {
+                self.add("struct member");
+                self.expr(base);
+            }
+            ExprKind::MethodCall { base, args, .. } => {
+                self.add("method call");
+                self.expr(base);
+                args.iter().for_each(|a| self.expr(a));
+            }
             ExprKind::Call { name, args } => {
                 self.calls.insert(name.name.clone());
                 if let Some(Expr { kind: ExprKind::Index { .. }, .. }) = args.first() {
@@ -345,6 +354,11 @@ fn walk(tree: &File, seen: &mut Seen) {
                 seen.block(&s.body, false);
             }
             Item::Function(f) => seen.function(f, false),
+            Item::Class(c) => {
+                seen.add("shader class".to_string());
+                c.params.iter().for_each(|p| seen.formal(p, "shader"));
+                c.methods.iter().for_each(|m| seen.function(&m.def, false));
+            }
             Item::Error(_) => panic!("a corpus file does not parse"),
         }
     }

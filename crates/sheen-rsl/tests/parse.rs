@@ -42,6 +42,10 @@ fn sx(e: &Expr) -> String {
         ExprKind::Str(s) => format!("{s:?}"),
         ExprKind::Ident(n) => n.clone(),
         ExprKind::Index { base, index } => format!("{}[{}]", sx(base), sx(index)),
+        ExprKind::Member { base, member } => format!("{}->{}", sx(base), member.name),
+        ExprKind::MethodCall { base, method, args } => {
+            format!("{}->{}({})", sx(base), method.name, args.iter().map(sx).collect::<Vec<_>>().join(", "))
+        }
         ExprKind::Call { name, args } => {
             format!("{}({})", name.name, args.iter().map(sx).collect::<Vec<_>>().join(", "))
         }

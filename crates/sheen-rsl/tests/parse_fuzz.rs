@@ -136,6 +136,11 @@ fn check_expr(map: &SourceMap, e: &Expr) {
             check_expr(map, base);
             check_expr(map, index);
         }
+        ExprKind::Member { base, .. } => check_expr(map, base),
+        ExprKind::MethodCall { base, args, .. } => {
+            check_expr(map, base);
+            args.iter().for_each(|a| check_expr(map, a));
+        }
         ExprKind::Call { args, .. } | ExprKind::Tuple(args) => args.iter().for_each(|a| check_expr(map, a)),
         ExprKind::Unary { operand, .. } | ExprKind::Cast { operand, .. } => check_expr(map, operand),
         ExprKind::Binary { lhs, rhs, .. } => {
@@ -258,6 +263,11 @@ fn mutated_shaders_never_panic_and_stay_consistent() {
                     check_block(&map, &s.body);
                 }
                 Item::Function(fd) => check_function(&map, fd),
+                Item::Class(c) => {
+                    check_span(&map, c.span, "class");
+                    c.params.iter().for_each(|p| check_init(&map, &p.default));
+                    c.methods.iter().for_each(|m| check_function(&map, &m.def));
+                }
                 Item::Error(s) => check_span(&map, *s, "item"),
             }
         }

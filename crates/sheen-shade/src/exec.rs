@@ -9,7 +9,7 @@ use crate::regs::{set_matrix, RegFile, F};
 use crate::{GridShaders, ShadingEnv};
 use sheen_diag::{Diagnostic, Span};
 use sheen_math::{Matrix, Vec3};
-use sheen_rsl::ir::{BinOp, Code, Inst, Reg, RegKind, UnOp};
+use sheen_rsl::ir::{ArrayOpKind, BinOp, Code, Inst, Reg, RegKind, UnOp};
 use sheen_rsl::{ShaderProgram, ValueType};
 use std::collections::HashSet;
 
@@ -100,6 +100,20 @@ impl Exec<'_> {
             what.bytes().fold(0x811c_9dc5u32, |h, b| (h ^ b as u32).wrapping_mul(0x0100_0193)) | 0x8000_0000;
         if self.warned.insert((self.program as *const ShaderProgram as usize, id)) {
             self.report_warning(msg.into());
+        }
+    }
+
+    /// An error about the instruction being run, once per shader and place
+    /// (a mistake only the run shows, such as `resize(a, -1)`).
+    pub fn error(&mut self, msg: impl Into<String>) {
+        let key = (self.program as *const ShaderProgram as usize, self.pc);
+        if self.warned.insert(key) {
+            let span: Option<Span> = self.program.code.spans.get(self.pc as usize).copied();
+            let mut d = Diagnostic::error(format!("in shader `{}`: {}", self.program.name, msg.into()));
+            if let Some(s) = span {
+                d = d.at(s);
+            }
+            self.env.reporter.report(d);
         }
     }
 
@@ -230,6 +244,7 @@ fn reads(code: &Code, inst: &Inst, mut f: impl FnMut(Reg)) {
         Inst::Select { cond, a, b, .. } => [cond, a, b].into_iter().for_each(f),
         Inst::ArrayGet { array, index, .. } => [array, index].into_iter().for_each(f),
         Inst::ArraySet { array, index, src } => [array, index, src].into_iter().for_each(f),
+        Inst::ArrayOp { array, arg, .. } => [Some(array), arg].into_iter().flatten().for_each(f),
         Inst::IfBegin { cond, .. }
         | Inst::Else { cond, .. }
         | Inst::LoopTest { cond, .. }
@@ -293,6 +308,7 @@ fn result(inst: &Inst) -> Option<Reg> {
         | Inst::Select { dst, .. }
         | Inst::ArrayGet { dst, .. } => Some(dst),
         Inst::Call { dst, .. } => dst,
+        Inst::ArrayOp { dst, .. } => dst,
         Inst::ArraySet { array, .. } => Some(array),
         Inst::IlluminanceBegin { l, .. } | Inst::IlluminateBegin { l, .. } => Some(l),
         _ => None,
@@ -416,6 +432,7 @@ pub(crate) fn run(code: &Code, rf: &mut RegFile, ex: &mut Exec, control: &mut Co
             Inst::Select { dst, cond, a, b } => select(code, rf, dst, cond, a, b),
             Inst::ArrayGet { dst, array, index } => array_get(code, rf, ex, dst, array, index),
             Inst::ArraySet { array, index, src } => array_set(code, rf, ex, array, index, src),
+            Inst::ArrayOp { op, dst, array, arg } => array_op(code, rf, ex, op, dst, array, arg),
             Inst::Call { builtin, dst, start, len } => {
                 let args = &code.args[start as usize..(start + len) as usize];
                 match lib.get(builtin as usize).copied().flatten() {
@@ -1011,8 +1028,18 @@ fn element(ex: &mut Exec, index: f32, len: usize, point: usize) -> usize {
 
 fn array_get(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Reg, array: Reg, index: Reg) {
     let info = &code.regs[array as usize];
-    let (len, comps) = (info.len(), info.ty.components());
+    let (len, comps) = (rf.elements(code, array), info.ty.components());
     let (al, dl) = (rf.lanes(array), rf.lanes(dst));
+    if len == 0 {
+        ex.warn("an element of an empty resizable array is read; the result is 0");
+        if info.ty == ValueType::String {
+            let empty = rf.intern("");
+            rf.s[dst as usize].iter_mut().for_each(|s| *s = empty.clone());
+        } else {
+            rf.f[dst as usize].fill(0.0);
+        }
+        return;
+    }
     if info.ty == ValueType::String {
         for i in 0..dl {
             let k = element(ex, rf.float(index).at(i), len, i);
@@ -1036,7 +1063,11 @@ fn array_get(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Reg, array: Reg,
 
 fn array_set(code: &Code, rf: &mut RegFile, ex: &mut Exec, array: Reg, index: Reg, src: Reg) {
     let info = &code.regs[array as usize];
-    let (len, comps) = (info.len(), info.ty.components());
+    let (len, comps) = (rf.elements(code, array), info.ty.components());
+    if len == 0 {
+        ex.warn("an element of an empty resizable array is assigned; nothing is written");
+        return;
+    }
     let masked = info.is_masked() && !ex.masks.all();
     let al = rf.lanes(array);
     let sl = rf.lanes(src);
@@ -1063,6 +1094,134 @@ fn array_set(code: &Code, rf: &mut RegFile, ex: &mut Exec, array: Reg, index: Re
         }
     }
     rf.put(array, d);
+}
+
+/// `resize`, `reserve`, `push`, `pop` or `capacity` on a resizable array:
+/// one length for the whole grid (rsl2.md §5). A length that is negative,
+/// not a number or past [`sheen_rsl::ir::MAX_RESIZABLE_FLOATS`] is an
+/// error at the call, and the length stops at 0 or at that limit.
+fn array_op(
+    code: &Code,
+    rf: &mut RegFile,
+    ex: &mut Exec,
+    op: ArrayOpKind,
+    dst: Option<Reg>,
+    array: Reg,
+    arg: Option<Reg>,
+) {
+    let info = &code.regs[array as usize];
+    let per = rf.lanes(array).max(1) * info.ty.components();
+    let most = sheen_rsl::ir::MAX_RESIZABLE_FLOATS / per;
+    let len = rf.elements(code, array);
+    let wanted = |rf: &RegFile, ex: &mut Exec| -> usize {
+        let n = arg.and_then(|a| rf.f[a as usize].first().copied()).unwrap_or(0.0);
+        if !(n >= 0.0) {
+            ex.error(format!(
+                "`{}` of a resizable array to {n} elements: a length cannot be negative; it is 0",
+                op.name()
+            ));
+            return 0;
+        }
+        let n = n.floor();
+        if n > most as f32 {
+            ex.error(format!(
+                "`{}` of a resizable array to {n} elements is past the {most} this array may hold on a grid                  of {} points; it stops there",
+                op.name(),
+                rf.lanes(array)
+            ));
+            return most;
+        }
+        n as usize
+    };
+    match op {
+        ArrayOpKind::Resize => {
+            let n = wanted(rf, ex);
+            rf.set_elements(code, array, n);
+        }
+        ArrayOpKind::Reserve => {
+            let n = wanted(rf, ex);
+            rf.reserved[array as usize] = rf.reserved[array as usize].max(n);
+        }
+        ArrayOpKind::Length => {
+            if let Some(d) = dst {
+                rf.f[d as usize].fill(len as f32);
+            }
+        }
+        ArrayOpKind::Capacity => {
+            let cap = len.max(rf.reserved[array as usize]);
+            if let Some(d) = dst {
+                rf.f[d as usize].fill(cap as f32);
+            }
+        }
+        ArrayOpKind::Push => {
+            if len + 1 > most {
+                ex.error(format!(
+                    "`push` onto a resizable array past the {most} elements it may hold on a grid of {} points; \
+                     the value is dropped",
+                    rf.lanes(array)
+                ));
+                return;
+            }
+            rf.set_elements(code, array, len + 1);
+            let Some(src) = arg else { return };
+            // The new element where points are active (0 elsewhere).
+            let masked = info.is_masked() && !ex.masks.all();
+            let (al, sl) = (rf.lanes(array), rf.lanes(src));
+            let at = |i: usize| if sl > 1 { i } else { 0 };
+            if info.ty == ValueType::String {
+                for i in 0..al {
+                    if !masked || ex.masks.active(i) {
+                        rf.s[array as usize][len * al + i] = rf.string_arc(src, i);
+                    }
+                }
+            } else {
+                let comps = info.ty.components();
+                let mut d = rf.take(array);
+                let s = &rf.f[src as usize];
+                for i in 0..al {
+                    if !masked || ex.masks.active(i) {
+                        for c in 0..comps {
+                            d[(len * comps + c) * al + i] = s[c * sl + at(i)];
+                        }
+                    }
+                }
+                rf.put(array, d);
+            }
+        }
+        ArrayOpKind::Pop => {
+            let Some(d) = dst else { return };
+            if len == 0 {
+                ex.warn("`pop` of an empty resizable array gives 0");
+                if info.ty == ValueType::String {
+                    let empty = rf.intern("");
+                    rf.s[d as usize].iter_mut().for_each(|s| *s = empty.clone());
+                } else {
+                    rf.f[d as usize].fill(0.0);
+                }
+                return;
+            }
+            let k = len - 1;
+            let (al, dl) = (rf.lanes(array), rf.lanes(d));
+            let at = |i: usize| if al > 1 { i } else { 0 };
+            if info.ty == ValueType::String {
+                for i in 0..dl {
+                    let v = rf.s[array as usize][k * al + at(i)].clone();
+                    rf.s[d as usize][i] = v;
+                }
+            } else {
+                let comps = info.ty.components();
+                let mut out = rf.take(d);
+                let src = &rf.f[array as usize];
+                for i in 0..dl {
+                    for c in 0..comps {
+                        out[c * dl + i] = src[(k * comps + c) * al + at(i)];
+                    }
+                }
+                rf.put(d, out);
+            }
+            rf.set_elements(code, array, k);
+        }
+    }
 }
 
 /// Whether some active point divides by zero (inactive points compute too,

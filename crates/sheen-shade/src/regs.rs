@@ -19,6 +19,8 @@ pub(crate) struct RegFile {
     pub s: Vec<Vec<Arc<str>>>,
     /// Lanes per register: 1 (uniform) or n (varying).
     pub lanes: Vec<usize>,
+    /// The capacity `reserve` asked for, per resizable array register.
+    pub reserved: Vec<usize>,
     /// The empty string, shared by every string register it starts.
     empty: Option<Arc<str>>,
     /// Constant and parameter strings, made once and shared from then on.
@@ -39,6 +41,8 @@ impl RegFile {
         self.s.resize_with(count.max(self.s.len()), Vec::new);
         let empty = self.empty.get_or_insert_with(|| Arc::from(""));
         self.lanes.clear();
+        self.reserved.clear();
+        self.reserved.resize(count, 0);
         for (i, r) in code.regs.iter().enumerate() {
             let lanes = if r.varying { n } else { 1 };
             self.lanes.push(lanes);
@@ -60,6 +64,34 @@ impl RegFile {
                 }
                 f.resize(len, 0.0);
             }
+        }
+    }
+
+    /// The elements of array register `r` now: its declared length, or
+    /// for a resizable array the length it has been given on this grid.
+    pub fn elements(&self, code: &Code, r: Reg) -> usize {
+        let info = &code.regs[r as usize];
+        if !info.resizable {
+            return info.len();
+        }
+        let lanes = self.lanes(r).max(1);
+        if info.ty == sheen_rsl::ValueType::String {
+            self.s[r as usize].len() / lanes
+        } else {
+            self.f[r as usize].len() / (lanes * info.ty.components())
+        }
+    }
+
+    /// Gives resizable array register `r` `n` elements: those kept stay,
+    /// new ones are 0 (or empty strings).
+    pub fn set_elements(&mut self, code: &Code, r: Reg, n: usize) {
+        let info = &code.regs[r as usize];
+        let lanes = self.lanes(r).max(1);
+        if info.ty == sheen_rsl::ValueType::String {
+            let empty = self.empty.get_or_insert_with(|| Arc::from("")).clone();
+            self.s[r as usize].resize(n * lanes, empty);
+        } else {
+            self.f[r as usize].resize(n * lanes * info.ty.components(), 0.0);
         }
     }
 

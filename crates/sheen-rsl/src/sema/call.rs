@@ -46,10 +46,13 @@ impl<'a> Lower<'a> {
             })
             .collect();
         let users = self.scopes.functions(self.cur, &name.name);
+        if users.is_empty() && super::rsl2::array_op_kind(&name.name).is_some() {
+            return self.array_op(name, &lowered, span);
+        }
         if users.is_empty() && !builtins::exists(&name.name) {
-            // `push(list, x)` on a resizable array already reported.
-            let on_error = lowered.iter().any(|a| a.val.ty.is_error());
-            if !(on_error && RESIZABLE_ARRAY_FUNCTIONS.contains(&name.name.as_str())) {
+            if CO_SHADER_FUNCTIONS.contains(&name.name.as_str()) {
+                self.co_shaders_unsupported(name.span);
+            } else {
                 self.unknown_function(name);
             }
             return self.error_val();
@@ -116,6 +119,9 @@ impl<'a> Lower<'a> {
     /// The variable an argument expression names, found without reporting
     /// (the expression itself was already lowered and checked).
     pub(super) fn lvalue_of(&self, e: &ast::Expr) -> Option<VarId> {
+        if let ExprKind::Member { base, member } = &e.kind {
+            return self.member_lvalue(base, member);
+        }
         let ExprKind::Ident(name) = &e.kind else {
             return None;
         };
@@ -142,8 +148,10 @@ impl<'a> Lower<'a> {
             match quiet_formal_type(p) {
                 Ty::Array(b, n) => match a.val.ty {
                     Ty::Array(c, m) if c == b && (n == 0 || n == m) => {}
+                    Ty::Dyn(c) if c == b && n == 0 => {}
                     _ => return None,
                 },
+                Ty::Struct(sid) if a.val.ty != Ty::Struct(sid) => return None,
                 Ty::Val(t) => cost += conversion_cost(a.val.ty, t)?,
                 _ => {}
             }
@@ -169,11 +177,6 @@ impl<'a> Lower<'a> {
         let mut d = Diagnostic::error(format!("there is no function called `{}`", name.name)).at(name.span);
         if let Some((_, hint)) = OTHER_RENDERERS.iter().find(|(n, _)| *n == name.name) {
             d = d.with_note(*hint);
-        } else if RESIZABLE_ARRAY_FUNCTIONS.contains(&name.name.as_str()) {
-            d = d.with_note(format!(
-                "`{}` works on RSL 2.0 resizable arrays, which Sheen does not support yet",
-                name.name
-            ));
         } else if !sugg.is_empty() {
             let list: Vec<String> = sugg.iter().map(|s| format!("`{s}`")).collect();
             d = d.with_note(format!("did you mean {}?", join_or(&list)));
@@ -342,13 +345,21 @@ impl<'a> Lower<'a> {
         let params_scope = self.scopes.new_scope(Some(self.funcs[id].defined_in));
         self.cur = params_scope;
         for (p, a) in f.params.iter().zip(args) {
-            let ty = self.formal_type(p);
+            let ty = match (self.formal_type(p), a.val.ty) {
+                // An open formal `float a[]` bound to a resizable array is one.
+                (Ty::Array(b, 0), Ty::Dyn(c)) if b == c => Ty::Dyn(b),
+                (t, _) => t,
+            };
             let declared_uniform = p.ty.detail == Some(ast::Detail::Uniform);
             let mut copied = false;
             let (reg, varying, alias) = match (p.output, a.lvalue) {
                 (true, Some(var)) => {
                     self.check_writable(var, a.span);
                     (self.vars[var].reg, self.vars[var].varying, Some(var))
+                }
+                (true, None) if matches!(ty, Ty::Struct(_)) => {
+                    let Ty::Struct(sid) = ty else { unreachable!("matched a struct") };
+                    (self.new_record(sid, &p.name.name, p.span), false, None)
                 }
                 (true, None) => {
                     let varying = !declared_uniform;
@@ -360,7 +371,7 @@ impl<'a> Lower<'a> {
                 }
                 (false, _) => {
                     let v = match ty {
-                        Ty::Array(..) => a.val,
+                        Ty::Array(..) | Ty::Dyn(_) | Ty::Struct(_) => a.val,
                         t => self.coerce(a.val, t, a.span).unwrap_or(a.val),
                     };
                     if declared_uniform && v.varying {
@@ -440,9 +451,9 @@ impl<'a> Lower<'a> {
     }
 }
 
-/// PRMan's (RSL 2.0) functions on resizable arrays (`float a[]` with no
-/// list), which Sheen does not have.
-const RESIZABLE_ARRAY_FUNCTIONS: &[&str] = &["push", "pop", "resize", "reserve"];
+/// RSL 2.0's functions on co-shaders and lights as shader handles, which
+/// Sheen does not have yet.
+const CO_SHADER_FUNCTIONS: &[&str] = &["getshader", "getshaders", "getlight", "getlights", "getvar"];
 
 /// Functions of other renderers' languages that shaders call, with the
 /// standard way to write them.
@@ -466,8 +477,8 @@ fn builtin_cost(b: &Builtin, args: &[Arg]) -> Option<u32> {
         if sig.array {
             // An array parameter takes an array of its element type, of any length.
             match (a.val.ty, sig.ty) {
-                (Ty::Array(..), ArgType::Any) => {}
-                (Ty::Array(e, _), ArgType::Is(t)) if e == t => {}
+                (Ty::Array(..) | Ty::Dyn(_), ArgType::Any) => {}
+                (Ty::Array(e, _) | Ty::Dyn(e), ArgType::Is(t)) if e == t => {}
                 _ => return None,
             }
             if sig.output && a.lvalue.is_none() {
@@ -497,7 +508,7 @@ fn builtin_cost(b: &Builtin, args: &[Arg]) -> Option<u32> {
     Some(cost)
 }
 
-fn quiet_value_type(b: ast::BaseType) -> Option<crate::program::ValueType> {
+pub(super) fn quiet_value_type(b: ast::BaseType) -> Option<crate::program::ValueType> {
     use crate::program::ValueType as V;
     Some(match b {
         ast::BaseType::Float => V::Float,
@@ -507,12 +518,17 @@ fn quiet_value_type(b: ast::BaseType) -> Option<crate::program::ValueType> {
         ast::BaseType::Vector => V::Vector,
         ast::BaseType::Normal => V::Normal,
         ast::BaseType::Matrix => V::Matrix,
-        ast::BaseType::Void | ast::BaseType::Error => return None,
+        ast::BaseType::Void | ast::BaseType::Error | ast::BaseType::Struct(_) | ast::BaseType::Shader => {
+            return None
+        }
     })
 }
 
 /// A formal's type without reporting (the definition check reports).
 fn quiet_formal_type(p: &ast::Formal) -> Ty {
+    if let (ast::BaseType::Struct(sid), None) = (p.ty.ty, &p.array) {
+        return Ty::Struct(sid);
+    }
     let Some(base) = quiet_value_type(p.ty.ty) else {
         return Ty::Error;
     };
@@ -537,13 +553,18 @@ pub(super) fn assigns_to(stmts: &[ast::Stmt], name: &str) -> bool {
         use ast::ExprKind as E;
         match &e.kind {
             E::Assign { target, value, .. } => {
-                let root = match &target.kind {
+                let mut root = match &target.kind {
                     E::Index { base, .. } => base,
                     _ => target,
                 };
+                while let E::Member { base, .. } = &root.kind {
+                    root = base;
+                }
                 matches!(&root.kind, E::Ident(n) if n == name) || expr(target, name) || expr(value, name)
             }
             E::Index { base, index } => expr(base, name) || expr(index, name),
+            E::Member { base, .. } => expr(base, name),
+            E::MethodCall { base, args, .. } => expr(base, name) || args.iter().any(|a| expr(a, name)),
             E::Call { args, .. } | E::Tuple(args) => args.iter().any(|a| expr(a, name)),
             E::Unary { operand, .. } | E::Cast { operand, .. } => expr(operand, name),
             E::Binary { lhs, rhs, .. } => expr(lhs, name) || expr(rhs, name),

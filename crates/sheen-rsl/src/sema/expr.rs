@@ -27,6 +27,10 @@ impl<'a> Lower<'a> {
             ExprKind::Assign { op, target, value } => self.assign(*op, target, value, e.span),
             ExprKind::Cast { ty, space, operand } => self.cast(*ty, space.as_ref(), operand, e.span),
             ExprKind::Tuple(items) => self.tuple(items, expect, e.span),
+            ExprKind::Member { base, member } => self.member_value(base, member),
+            ExprKind::MethodCall { base, method, args } => {
+                self.method_call(base, method, args, expect, e.span)
+            }
             ExprKind::Error => self.error_val(),
         }
     }
@@ -451,12 +455,12 @@ impl<'a> Lower<'a> {
                 self.error(span, "a channel selection like `\"map\"[1]` is only allowed in a texture call");
                 self.error_val()
             }
-            (Ty::Array(elem, _), Ty::Val(ValueType::Float)) => {
+            (Ty::Array(elem, _) | Ty::Dyn(elem), Ty::Val(ValueType::Float)) => {
                 let dst = self.temp(Ty::Val(elem), arr.varying || idx.varying);
                 self.emit(Inst::ArrayGet { dst: dst.reg, array: arr.reg, index: idx.reg }, span);
                 dst
             }
-            (Ty::Array(..), t) => {
+            (Ty::Array(..) | Ty::Dyn(_), t) => {
                 self.error(index.span, format!("an array index must be a number, not a {}", t.name()));
                 self.error_val()
             }
@@ -621,19 +625,25 @@ impl<'a> Lower<'a> {
     // ----- assignment --------------------------------------------------------------
 
     fn assign(&mut self, op: AssignOp, target: &'a ast::Expr, value: &'a ast::Expr, span: Span) -> Val {
-        let (name, name_span, index) = match &target.kind {
-            ExprKind::Ident(n) => (n, target.span, None),
+        let (found, name_span, index) = match &target.kind {
+            ExprKind::Ident(n) => (self.resolve_var(n, target.span), target.span, None),
+            ExprKind::Member { base, member } => (self.member_of(base, member), target.span, None),
             ExprKind::Index { base, index } => match &base.kind {
-                ExprKind::Ident(n) => (n, base.span, Some(index)),
+                ExprKind::Ident(n) => (self.resolve_var(n, base.span), base.span, Some(index)),
+                ExprKind::Member { base: b, member } => (self.member_of(b, member), base.span, Some(index)),
                 _ => return self.not_assignable(target),
             },
             ExprKind::Error => return self.error_val(),
             _ => return self.not_assignable(target),
         };
-        let Some(id) = self.resolve_var(name, name_span) else {
+        let Some(id) = found else {
             self.expr(value, None);
             return self.error_val();
         };
+        let name = &self.vars[id].name.clone();
+        if let (Ty::Struct(sid), None) = (self.vars[id].ty, index) {
+            return self.assign_struct(op, id, sid, value, span);
+        }
         if let (Ty::Val(t), Some(ie)) = (self.vars[id].ty, index) {
             if is_component_indexed(t) {
                 return self.assign_component(op, id, ie, value, span);
@@ -647,8 +657,8 @@ impl<'a> Lower<'a> {
         }
         let var = self.var_val(id);
         let elem = match (var.ty, index) {
-            (Ty::Array(b, _), Some(_)) => Ty::Val(b),
-            (Ty::Array(..), None) => {
+            (Ty::Array(b, _) | Ty::Dyn(b), Some(_)) => Ty::Val(b),
+            (Ty::Array(..) | Ty::Dyn(_), None) => {
                 self.error(name_span, "a whole array cannot be assigned; assign its elements one by one");
                 return self.error_val();
             }
@@ -707,6 +717,21 @@ impl<'a> Lower<'a> {
                 var
             }
         }
+    }
+
+    /// `a = b` on whole structs: every member copied.
+    fn assign_struct(&mut self, op: AssignOp, id: VarId, sid: u32, value: &'a ast::Expr, span: Span) -> Val {
+        let v = self.expr(value, Some(Ty::Struct(sid)));
+        if op != AssignOp::Assign {
+            self.error(span, "only `=` works on a whole struct; operate on its members");
+            return self.error_val();
+        }
+        let Some(v) = self.coerce(v, Ty::Struct(sid), value.span) else { return self.error_val() };
+        if let Ty::Struct(_) = v.ty {
+            let dst = self.vars[id].reg;
+            self.copy_record(dst, v.reg, span);
+        }
+        self.var_val(id)
     }
 
     fn not_assignable(&mut self, target: &'a ast::Expr) -> Val {

@@ -10,6 +10,7 @@
 
 mod call;
 mod expr;
+mod rsl2;
 pub(crate) mod scope;
 mod stmt;
 mod texture;
@@ -37,6 +38,7 @@ pub(crate) fn compile_file(
     let mut lower = Lower::new(map);
     lower.included = included;
     lower.macro_names = macro_names;
+    lower.structs = &file.structs;
     let root = lower.scopes.new_scope(None);
     let mut program = None;
     for item in &file.items {
@@ -49,10 +51,14 @@ pub(crate) fn compile_file(
                 lower.cur = root;
                 program = Some(lower.shader(s, root));
             }
-            ast::Item::Shader(s) => {
+            ast::Item::Class(c) if program.is_none() => {
+                lower.cur = root;
+                program = Some(lower.class(c, root));
+            }
+            ast::Item::Shader(ast::ShaderDef { name, .. }) | ast::Item::Class(ast::ClassDef { name, .. }) => {
                 lower.warn(
-                    s.name.span,
-                    format!("only the first shader in a file is used; `{}` is ignored", s.name.name),
+                    name.span,
+                    format!("only the first shader in a file is used; `{}` is ignored", name.name),
                 );
             }
             ast::Item::Error(_) => {}
@@ -133,6 +139,14 @@ pub(crate) struct Lower<'a> {
     macro_names: Vec<String>,
     /// The expression being lowered goes into a uniform variable.
     uniform_target: bool,
+    /// The file's RSL 2.0 struct definitions.
+    structs: &'a [ast::StructDef],
+    /// The struct values made so far (a struct `Val`'s `reg` indexes this).
+    records: Vec<rsl2::Record>,
+    /// Depth of struct members being made (a struct that holds itself).
+    nesting: u32,
+    /// The class being compiled, if the shader is one.
+    class: Option<rsl2::ClassCtx>,
 }
 
 /// A snapshot of the builder, to throw away what a definition check emitted.
@@ -174,6 +188,10 @@ impl<'a> Lower<'a> {
             included: HashSet::new(),
             macro_names: Vec::new(),
             uniform_target: false,
+            structs: &[],
+            records: Vec::new(),
+            nesting: 0,
+            class: None,
         }
     }
 
@@ -227,16 +245,25 @@ impl<'a> Lower<'a> {
         kind: RegKind,
         name: Option<&str>,
     ) -> Reg {
-        self.code.regs.push(RegInfo { ty, array, varying, kind, name: name.map(str::to_string) });
+        self.code.regs.push(RegInfo {
+            ty,
+            array,
+            varying,
+            kind,
+            name: name.map(str::to_string),
+            resizable: false,
+        });
         self.code.regs.len() as Reg - 1
     }
 
     fn temp(&mut self, ty: Ty, varying: bool) -> Val {
         let (base, array) = match ty {
             Ty::Array(v, n) => (v, Some(n)),
+            Ty::Dyn(v) => (v, Some(0)),
             t => (t.storage(), None),
         };
         let reg = self.new_reg(base, array, varying, RegKind::Temp, None);
+        self.code.regs[reg as usize].resizable = matches!(ty, Ty::Dyn(_));
         Val { reg, ty, varying }
     }
 
@@ -448,7 +475,10 @@ impl<'a> Lower<'a> {
         for p in &f.params {
             let ty = self.formal_type(p);
             let varying = p.ty.detail == Some(ast::Detail::Varying);
-            let reg = self.temp(ty, varying).reg;
+            let reg = match ty {
+                Ty::Struct(sid) => self.new_record(sid, &p.name.name, p.span),
+                _ => self.temp(ty, varying).reg,
+            };
             args.push(call::Arg { val: Val { reg, ty, varying }, lvalue: None, span: p.name.span });
         }
         self.inline_function(id, &args, f.name.span);
@@ -461,6 +491,13 @@ impl<'a> Lower<'a> {
         match &f.ret {
             None => Ty::Void,
             Some(t) if t.ty == ast::BaseType::Void => Ty::Void,
+            Some(t) if matches!(t.ty, ast::BaseType::Struct(_)) => {
+                self.error(
+                    t.span,
+                    "a function cannot return a struct; give it an `output` struct parameter instead",
+                );
+                Ty::Error
+            }
             Some(t) => Ty::Val(self.value_type(t.ty, t.span)),
         }
     }
@@ -479,11 +516,30 @@ impl<'a> Lower<'a> {
                 self.error(span, "`void` is only a function's return type; a variable needs a value type");
                 ValueType::Float
             }
+            ast::BaseType::Shader => {
+                self.co_shaders_unsupported(span);
+                ValueType::Float
+            }
+            ast::BaseType::Struct(_) => {
+                self.error(span, "a struct cannot be used here");
+                ValueType::Float
+            }
         }
     }
 
     fn formal_type(&mut self, p: &ast::Formal) -> Ty {
         if p.ty.ty == ast::BaseType::Error {
+            return Ty::Error;
+        }
+        if let ast::BaseType::Struct(sid) = p.ty.ty {
+            if p.array.is_some() {
+                self.error(p.name.span, "arrays of structs are not supported yet");
+                return Ty::Error;
+            }
+            return Ty::Struct(sid);
+        }
+        if p.ty.ty == ast::BaseType::Shader {
+            self.co_shaders_unsupported(p.ty.span);
             return Ty::Error;
         }
         let base = self.value_type(p.ty.ty, p.ty.span);
@@ -524,12 +580,33 @@ impl<'a> Lower<'a> {
         if s.kind == ShaderKind::Transformation {
             self.error(s.span, "`transformation` shaders (RenderMan 3.1) are not supported");
         }
+        let (params, params_scope) = self.shader_params(&s.params, root);
+        self.copy_assigned_params(s);
+        let body = self.begin_body(&s.body.stmts);
+        self.push_scope();
+        for st in &s.body.stmts {
+            self.stmt(st);
+        }
+        self.pop_scope(params_scope);
+        self.end_body(body);
+        let code = std::mem::take(&mut self.code);
+        let source_name = self.map.get(s.span.file).map(|f| f.name.clone()).unwrap_or_default();
+        ShaderProgram { name: s.name.name.clone(), kind: s.kind, params, source_name, code }
+    }
+
+    /// A shader's (or class's) parameters, declared in a new scope under
+    /// `root`, their default code emitted: their descriptions and the scope.
+    fn shader_params(&mut self, formals: &'a [ast::Formal], root: ScopeId) -> (Vec<ParamInfo>, ScopeId) {
         let link = self.scopes.link_to(root, false);
         let params_scope = self.scopes.new_scope(Some(link));
         self.cur = params_scope;
         let mut params = vec![];
         let mut regs = vec![];
-        for p in &s.params {
+        for p in formals {
+            if matches!(p.ty.ty, ast::BaseType::Struct(_)) {
+                self.error(p.ty.span, "a shader parameter cannot be a struct");
+                continue;
+            }
             let ty = self.formal_type(p);
             let varying = p.ty.detail == Some(ast::Detail::Varying);
             let (base, array) = match ty {
@@ -576,17 +653,7 @@ impl<'a> Lower<'a> {
             });
         }
         self.code.params = regs;
-        self.copy_assigned_params(s);
-        let body = self.begin_body(&s.body.stmts);
-        self.push_scope();
-        for st in &s.body.stmts {
-            self.stmt(st);
-        }
-        self.pop_scope(params_scope);
-        self.end_body(body);
-        let code = std::mem::take(&mut self.code);
-        let source_name = self.map.get(s.span.file).map(|f| f.name.clone()).unwrap_or_default();
-        ShaderProgram { name: s.name.name.clone(), kind: s.kind, params, source_name, code }
+        (params, params_scope)
     }
 
     /// A parameter that is not `output` but that the body assigns to gets a

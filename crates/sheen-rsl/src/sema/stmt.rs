@@ -7,7 +7,7 @@ use super::{LoopCtx, Lower};
 use crate::ast::{self, ShaderKind, StmtKind};
 use crate::ir::{GlobalVar, Inst, RegKind};
 use crate::program::ValueType;
-use sheen_diag::{Diagnostic, Span};
+use sheen_diag::Span;
 
 impl<'a> Lower<'a> {
     pub(super) fn stmt(&mut self, s: &'a ast::Stmt) {
@@ -54,36 +54,54 @@ impl<'a> Lower<'a> {
         }
     }
 
-    fn local_decl(&mut self, ty: &ast::TypeSpec, d: &'a ast::Declarator) {
+    fn local_decl(&mut self, ty: &'a ast::TypeSpec, d: &'a ast::Declarator) {
+        if let ast::BaseType::Struct(sid) = ty.ty {
+            return self.struct_local(ty, d, sid);
+        }
+        if ty.ty == ast::BaseType::Shader {
+            // Reported once; the variable has the error type, so its uses
+            // are not reported again.
+            self.co_shaders_unsupported(ty.span);
+            let reg = self.error_val().reg;
+            self.declare_var(VarInfo {
+                name: d.name.name.clone(),
+                ty: Ty::Error,
+                varying: false,
+                reg,
+                kind: VarKind::Local,
+                span: d.name.span,
+                varying_depth: self.varying_depth,
+                used: true,
+                alias_of: None,
+                normalized: None,
+            });
+            if let Some(ast::Init::Expr(e)) = &d.init {
+                self.expr(e, None);
+            }
+            return;
+        }
         let base = self.value_type(ty.ty, ty.span);
         let vty = match &d.array {
             _ if ty.ty == ast::BaseType::Error => Ty::Error,
             None => Ty::Val(base),
             Some(ast::ArraySize::Fixed(n, _)) => Ty::Array(base, *n),
             Some(ast::ArraySize::Bad(_)) => Ty::Error,
-            Some(ast::ArraySize::Open(span)) => match &d.init {
+            Some(ast::ArraySize::Open(_)) => match &d.init {
                 Some(ast::Init::List(items, _)) => Ty::Array(base, items.len() as u32),
-                _ => {
-                    // PRMan's RSL 2.0 reads `color list[];` as a resizable
-                    // array (grown with `push`, `resize`).
-                    self.report(
-                        Diagnostic::error(
-                            "an array declared with `[]` needs a `{…}` list to give its length",
-                        )
-                        .at(*span)
-                        .with_note("RSL 2.0's resizable arrays (`[]` with no list, grown with `push`) are not supported yet"),
-                    );
-                    Ty::Error
-                }
+                // RSL 2.0: `color list[];` is a resizable array, empty at
+                // first and grown with `push` or `resize`.
+                _ => Ty::Dyn(base),
             },
         };
         // Locals are varying unless declared uniform (rsl.md §4).
         let varying = ty.detail != Some(ast::Detail::Uniform);
         let array = match vty {
             Ty::Array(_, n) => Some(n),
+            Ty::Dyn(_) => Some(0),
             _ => None,
         };
         let reg = self.new_reg(base, array, varying, RegKind::Var, Some(&d.name.name));
+        self.code.regs[reg as usize].resizable = matches!(vty, Ty::Dyn(_));
         let normalized = match &d.init {
             Some(ast::Init::Expr(ast::Expr { kind: ast::ExprKind::Call { name, args }, span })) => {
                 match (name.name.as_str(), args.as_slice()) {
@@ -758,6 +776,8 @@ fn expr_has_error(e: &ast::Expr) -> bool {
     match &e.kind {
         K::Error => true,
         K::Number(_) | K::Str(_) | K::Ident(_) => false,
+        K::Member { base, .. } => expr_has_error(base),
+        K::MethodCall { base, args, .. } => expr_has_error(base) || args.iter().any(expr_has_error),
         K::Index { base, index } => expr_has_error(base) || expr_has_error(index),
         K::Call { args, .. } | K::Tuple(args) => args.iter().any(expr_has_error),
         K::Unary { operand, .. } | K::Cast { operand, .. } => expr_has_error(operand),

@@ -8,8 +8,14 @@ use crate::program::ValueType;
 pub(crate) enum Ty {
     Val(ValueType),
     Array(ValueType, u32),
+    /// An RSL 2.0 resizable array (`float a[];`): its length is set at run
+    /// time, one length for the whole grid.
+    Dyn(ValueType),
     /// `(x, y, z)` before context decides whether it is a colour or a point.
     Triple,
+    /// An RSL 2.0 struct (its index in the file's structs); a value of it
+    /// is a record of member variables ([`super::rsl2`]).
+    Struct(u32),
     Void,
     /// Something already reported; every use of it is silently accepted.
     Error,
@@ -23,7 +29,9 @@ impl Ty {
         match self {
             Ty::Val(v) => v.name().to_string(),
             Ty::Array(v, n) => format!("{}[{}]", v.name(), n),
+            Ty::Dyn(v) => format!("{}[]", v.name()),
             Ty::Triple => "triple".to_string(),
+            Ty::Struct(_) => "struct".to_string(),
             Ty::Void => "void".to_string(),
             Ty::Error => "<error>".to_string(),
         }
@@ -32,9 +40,9 @@ impl Ty {
     /// The value type a register of this type is stored as.
     pub(crate) fn storage(self) -> ValueType {
         match self {
-            Ty::Val(v) | Ty::Array(v, _) => v,
+            Ty::Val(v) | Ty::Array(v, _) | Ty::Dyn(v) => v,
             Ty::Triple => ValueType::Point,
-            Ty::Void | Ty::Error => ValueType::Float,
+            Ty::Struct(_) | Ty::Void | Ty::Error => ValueType::Float,
         }
     }
 
@@ -65,7 +73,7 @@ pub(crate) fn conversion_cost(from: Ty, to: ValueType) -> Option<u32> {
     use ValueType as V;
     match from {
         Ty::Error => Some(0),
-        Ty::Void | Ty::Array(..) => None,
+        Ty::Void | Ty::Array(..) | Ty::Dyn(_) | Ty::Struct(_) => None,
         Ty::Triple => to.is_triple().then_some(1),
         Ty::Val(f) if f == to => Some(0),
         Ty::Val(f) if f.is_spatial() && to.is_spatial() => Some(2),

@@ -21,8 +21,6 @@ pub(crate) const MAX_DEPTH: u32 = 256;
 /// point of a grid, so much larger ones cannot be shaded.
 pub(crate) const MAX_ARRAY: u32 = 1 << 16;
 
-const RSL2: &str = "RSL 2.0 classes/structs are not supported yet";
-
 pub(crate) fn parse(map: &SourceMap, pp: &Preprocessed, diags: &mut Diagnostics) -> File {
     let mut p = Parser {
         map,
@@ -34,8 +32,9 @@ pub(crate) fn parse(map: &SourceMap, pp: &Preprocessed, diags: &mut Diagnostics)
         last_error: None,
         last_error_expansion: 0,
         silent: false,
-        rsl2: None,
         depth: 0,
+        structs: Vec::new(),
+        struct_names: std::collections::HashMap::new(),
         pending: Vec::new(),
         split: None,
         stmt_end: None,
@@ -59,8 +58,6 @@ struct Parser<'a> {
     /// Set by an error after which nothing sensible can follow (too deep,
     /// RSL 2.0): the rest of the file is skipped without messages.
     silent: bool,
-    /// Where an RSL 2.0 construct was found: the whole file is refused.
-    rsl2: Option<Span>,
     depth: u32,
     /// Statements to place after the current one (the next line of a
     /// statement that was cut off).
@@ -75,6 +72,10 @@ struct Parser<'a> {
     /// Binary operators whose right operand starts on a later line: the
     /// operand's span and the operator's token index.
     broken_lines: Vec<(Span, usize)>,
+    /// The `struct` definitions read so far (RSL 2.0), and their indices by
+    /// name: a struct's name is a type from its definition on.
+    structs: Vec<StructDef>,
+    struct_names: std::collections::HashMap<String, u32>,
 }
 
 fn base_type(k: Tok) -> Option<BaseType> {
@@ -166,8 +167,8 @@ fn starts_statement(k: Tok) -> bool {
 
 fn is_lvalue(e: &Expr) -> bool {
     match &e.kind {
-        ExprKind::Ident(_) => true,
-        ExprKind::Index { base, .. } => matches!(base.kind, ExprKind::Ident(_)),
+        ExprKind::Ident(_) | ExprKind::Member { .. } => true,
+        ExprKind::Index { base, .. } => matches!(base.kind, ExprKind::Ident(_) | ExprKind::Member { .. }),
         _ => false,
     }
 }
@@ -469,11 +470,7 @@ impl Parser<'_> {
                 }
             }
         }
-        if let Some(span) = self.rsl2 {
-            // Nothing of a file written for RSL 2.0 is checked further.
-            return File { items: vec![Item::Error(span)] };
-        }
-        File { items }
+        File { items, structs: std::mem::take(&mut self.structs) }
     }
 
     fn item(&mut self) -> Option<Item> {
@@ -490,10 +487,11 @@ impl Parser<'_> {
                 self.bump();
                 None
             }
-            Tok::Ident if self.is_rsl2() => {
-                self.refuse_rsl2(RSL2);
+            Tok::Ident if t.sym == sym::STRUCT && self.nth(1).kind == Tok::Ident => {
+                self.struct_def();
                 None
             }
+            Tok::Ident if t.sym == sym::CLASS && self.nth(1).kind == Tok::Ident => Some(self.class_def()),
             Tok::Ident if self.nth(1).kind == Tok::Ident && shader_kind(t.sym).is_some() => {
                 Some(self.shader())
             }
@@ -512,7 +510,10 @@ impl Parser<'_> {
                 Some(f) => Item::Function(f),
                 None => Item::Error(self.span_from(start)),
             }),
-            k if k.is_type() || matches!(k, Tok::Uniform | Tok::Varying | Tok::Extern | Tok::Output) => {
+            k if k.is_type()
+                || matches!(k, Tok::Uniform | Tok::Varying | Tok::Extern | Tok::Output)
+                || self.named_type_at(self.pos).is_some() =>
+            {
                 let ty = self.qualified_type_at_file_scope()?;
                 if self.kind() == Tok::Ident && self.nth(1).kind == Tok::LParen {
                     return Some(match self.function(start, Some(ty)) {
@@ -628,14 +629,6 @@ impl Parser<'_> {
         }
     }
 
-    /// Reports an RSL 2.0 construct at the current token; the file is
-    /// not read further.
-    fn refuse_rsl2(&mut self, message: &str) {
-        let span = self.tok().span;
-        self.rsl2 = Some(span);
-        self.abandon(Diagnostic::error(message).at(span));
-    }
-
     /// `surface name (`: the start of a shader definition.
     fn starts_shader(&self) -> bool {
         shader_kind(self.tok().sym).is_some()
@@ -643,10 +636,175 @@ impl Parser<'_> {
             && self.nth(2).kind == Tok::LParen
     }
 
-    /// `class name` or `struct name`: RSL 2.0.
-    fn is_rsl2(&self) -> bool {
-        let t = self.tok();
-        (t.sym == sym::CLASS || t.sym == sym::STRUCT) && self.nth(1).kind == Tok::Ident
+    /// The RSL 2.0 type a name at token `i` spells, if any: a struct
+    /// defined above, or `shader` (a handle) before a name.
+    fn named_type_at(&self, i: usize) -> Option<BaseType> {
+        let t = self.toks.get(i)?;
+        if t.kind != Tok::Ident {
+            return None;
+        }
+        let name = self.text(t);
+        if let Some(&id) = self.struct_names.get(name) {
+            return Some(BaseType::Struct(id));
+        }
+        let next = self.toks.get(i + 1).map_or(Tok::Eof, |n| n.kind);
+        (name == "shader" && next == Tok::Ident).then_some(BaseType::Shader)
+    }
+
+    /// A value type or an RSL 2.0 named type at token `i`.
+    fn type_at(&self, i: usize) -> Option<BaseType> {
+        base_type(self.toks.get(i)?.kind).or_else(|| self.named_type_at(i))
+    }
+
+    /// `struct name { members }` (the trailing `;` is optional): registered
+    /// as a type from here on.
+    fn struct_def(&mut self) {
+        let start = self.pos;
+        self.bump();
+        let name_tok = self.bump();
+        let name = Ident { name: self.name(&name_tok), span: name_tok.span };
+        let mut members = Vec::new();
+        if self.kind() == Tok::LBrace {
+            let open = self.pos;
+            self.bump();
+            self.members(open, &name.name, &mut members, None);
+        } else {
+            self.error_here(format!(
+                "expected `{{` and the members of the struct `{}`, found {}",
+                name.name,
+                self.describe_here()
+            ));
+        }
+        self.eat(Tok::Semi);
+        if self.struct_names.contains_key(&name.name) {
+            // PRMan ignores an identical second definition (a header
+            // included twice); a different one is a mistake.
+            let id = self.struct_names[&name.name] as usize;
+            let same = self.structs[id].members.len() == members.len()
+                && self.structs[id].members.iter().zip(&members).all(|(a, b)| a.decl.name == b.decl.name);
+            if !same {
+                let d =
+                    Diagnostic::error(format!("the struct `{}` is already defined differently", name.name))
+                        .at(name.span)
+                        .with_secondary(self.structs[id].name.span, "first defined here");
+                self.report(start + 1, d);
+            }
+            return;
+        }
+        let id = self.structs.len() as u32;
+        self.struct_names.insert(name.name.clone(), id);
+        self.structs.push(StructDef { name, members, span: self.span_from(start) });
+    }
+
+    /// `class name(params) { members and methods }`.
+    fn class_def(&mut self) -> Item {
+        let start = self.pos;
+        self.bump();
+        let name_tok = self.bump();
+        let name = Ident { name: self.name(&name_tok), span: name_tok.span };
+        let params = if self.kind() == Tok::LParen { self.formals(&name.name) } else { Vec::new() };
+        let mut members = Vec::new();
+        let mut methods = Vec::new();
+        if self.kind() != Tok::LBrace {
+            self.error_here(format!(
+                "expected `{{` to start the body of the class `{}`, found {}",
+                name.name,
+                self.describe_here()
+            ));
+            self.skip_item();
+            return Item::Error(self.span_from(start));
+        }
+        let open = self.pos;
+        self.bump();
+        self.members(open, &name.name, &mut members, Some(&mut methods));
+        self.eat(Tok::Semi);
+        Item::Class(ClassDef { name, params, members, methods, span: self.span_from(start) })
+    }
+
+    /// The members of a struct, or the members and methods of a class,
+    /// up to the `}` closing the `{` at `open`.
+    fn members(
+        &mut self,
+        open: usize,
+        owner: &str,
+        out: &mut Vec<Member>,
+        mut methods: Option<&mut Vec<Method>>,
+    ) {
+        loop {
+            let start = self.pos;
+            let before = self.pos;
+            match self.kind() {
+                Tok::RBrace => {
+                    self.bump();
+                    return;
+                }
+                Tok::Eof => {
+                    let o = self.toks[open];
+                    let d = Diagnostic::error(format!("the `{{` of `{owner}` is never closed"))
+                        .at_labelled(o.span, "the file ends before its `}`");
+                    self.report(open, d);
+                    return;
+                }
+                Tok::Semi => {
+                    self.bump();
+                    continue;
+                }
+                _ => {}
+            }
+            if self.tok().sym == sym::STRUCT && self.nth(1).kind == Tok::Ident {
+                self.struct_def();
+                continue;
+            }
+            // `public`, `private` and 3Delight's `constant` qualifiers.
+            let mut public = false;
+            while self.kind() == Tok::Ident
+                && matches!(self.text(self.tok()), "public" | "private" | "constant")
+            {
+                public |= self.text(self.tok()) == "public";
+                self.bump();
+            }
+            let ty = self.type_spec();
+            match ty {
+                Some(ty) if self.kind() == Tok::Ident && self.nth(1).kind == Tok::LParen => {
+                    let Some(list) = methods.as_deref_mut() else {
+                        self.error_here(format!(
+                            "a struct holds member variables only; `{}` looks like a method",
+                            self.text(self.tok())
+                        ));
+                        self.skip_item();
+                        continue;
+                    };
+                    let ret = (ty.ty != BaseType::Void).then_some(ty);
+                    if let Some(def) = self.function(start, ret) {
+                        list.push(Method { public, def });
+                    }
+                }
+                Some(ty) => {
+                    let what = format!("a name for the `{}` member", ty.ty.name());
+                    loop {
+                        let Some(decl) = self.declarator(&what, false) else {
+                            self.sync_statement();
+                            break;
+                        };
+                        out.push(Member { public, ty: ty.clone(), decl });
+                        if !self.eat(Tok::Comma) {
+                            self.expect_semi();
+                            break;
+                        }
+                    }
+                }
+                None => {
+                    self.error_here(format!(
+                        "expected a member or method of `{owner}` (a type such as `float`), found {}",
+                        self.describe_here()
+                    ));
+                    self.sync_statement();
+                }
+            }
+            if self.pos == before {
+                self.bump();
+            }
+        }
     }
 
     fn shader(&mut self) -> Item {
@@ -765,7 +923,7 @@ impl Parser<'_> {
             self.bump();
         };
         let detail_start = if detail.is_some() { ty_start - 1 } else { ty_start };
-        let ty = match base_type(self.kind()) {
+        let ty = match self.type_at(self.pos) {
             Some(ty) => {
                 self.bump();
                 let spec = TypeSpec { detail, ty, span: self.span_from(detail_start) };
@@ -950,7 +1108,7 @@ impl Parser<'_> {
             Tok::Varying => Some(Detail::Varying),
             _ => None,
         };
-        let ty = base_type(self.nth(detail.is_some() as usize).kind)?;
+        let ty = self.type_at(self.pos + detail.is_some() as usize)?;
         self.pos += detail.is_some() as usize;
         self.bump();
         Some(TypeSpec { detail, ty, span: self.span_from(start) })
@@ -1127,9 +1285,13 @@ impl Parser<'_> {
                 let ty = self.type_spec().expect("a type keyword");
                 self.declaration_or_function(start, ty)
             }
-            Tok::Ident if self.is_rsl2() => {
-                self.refuse_rsl2(RSL2);
-                StmtKind::Error
+            Tok::Ident if self.tok().sym == sym::STRUCT && self.nth(1).kind == Tok::Ident => {
+                self.struct_def();
+                StmtKind::Empty
+            }
+            Tok::Ident if self.named_type_at(self.pos).is_some() && self.nth(1).kind == Tok::Ident => {
+                let ty = self.type_spec().expect("a named type");
+                self.declaration_or_function(start, ty)
             }
             Tok::Ident if self.nth(1).kind == Tok::LParen && self.is_definition_ahead() => {
                 match self.function(start, None) {
@@ -1714,8 +1876,33 @@ impl Parser<'_> {
                     e = Expr { kind: ExprKind::Index { base: Box::new(e), index: Box::new(index) }, span };
                 }
                 Tok::Arrow => {
-                    self.refuse_rsl2("RSL 2.0 method calls (`->`) are not supported yet");
-                    return error_expr(e.span);
+                    chain += 1;
+                    if self.depth + chain > MAX_DEPTH {
+                        self.too_deep();
+                        return error_expr(e.span);
+                    }
+                    self.bump();
+                    let t = *self.tok();
+                    if t.kind != Tok::Ident {
+                        self.error_here(format!(
+                            "expected a member or method name after `->`, found {}",
+                            self.describe(&t)
+                        ));
+                        return error_expr(e.span);
+                    }
+                    self.bump();
+                    let member = Ident { name: self.name(&t), span: t.span };
+                    if self.kind() == Tok::LParen {
+                        let args = self.call_args();
+                        let span = e.span.to(self.toks[self.pos - 1].span);
+                        e = Expr {
+                            kind: ExprKind::MethodCall { base: Box::new(e), method: member, args },
+                            span,
+                        };
+                    } else {
+                        let span = e.span.to(t.span);
+                        e = Expr { kind: ExprKind::Member { base: Box::new(e), member }, span };
+                    }
                 }
                 _ => return e,
             }

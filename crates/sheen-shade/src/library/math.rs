@@ -55,7 +55,7 @@ fn sqrt(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
 
 /// `arraylength(a)`: the number of elements of the array argument.
 fn arraylength(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
-    let len = ex.program.code.regs[args[0] as usize].len();
+    let len = rf.elements(&ex.program.code, args[0]);
     if let Some(d) = dst {
         rf.f[d as usize].fill(len as f32);
     }

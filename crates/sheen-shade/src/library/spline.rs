@@ -104,10 +104,10 @@ enum Controls<'a> {
 }
 
 impl Controls<'_> {
-    fn count(&self, ex: &Exec) -> usize {
+    fn count(&self, ex: &Exec, rf: &RegFile) -> usize {
         match self {
             Controls::Args(a) => a.len(),
-            Controls::Array(r) => ex.program.code.regs[*r as usize].len(),
+            Controls::Array(r) => rf.elements(&ex.program.code, *r),
         }
     }
 
@@ -126,7 +126,7 @@ impl Controls<'_> {
 
 fn spline(ex: &mut Exec, rf: &mut RegFile, basis: Option<Reg>, v: Reg, ctl: Controls, dst: Option<Reg>) {
     let Some(dst) = dst else { return };
-    let count = ctl.count(ex);
+    let count = ctl.count(ex, rf);
     let lanes = rf.lanes(dst);
     let mut d = rf.take(dst);
     let comps = d.len() / lanes.max(1);

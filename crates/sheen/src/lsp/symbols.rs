@@ -221,6 +221,51 @@ impl Walk<'_> {
                     children: Vec::new(),
                 });
             }
+            Item::Class(c) => {
+                self.scopes.push(HashMap::new());
+                let mut children = Vec::new();
+                for p in &c.params {
+                    children.push(Outline {
+                        name: p.name.name.clone(),
+                        detail: formal_text(p),
+                        kind: SymbolKind::FIELD,
+                        span: p.span,
+                        name_span: p.name.span,
+                        children: Vec::new(),
+                    });
+                    self.formal(p);
+                }
+                for m in &c.members {
+                    if let Some(i) = &m.decl.init {
+                        self.init(i);
+                    }
+                    let detail = m.ty.ty.name().to_string();
+                    self.declare(&m.decl.name.name, m.decl.name.span, detail, CompletionItemKind::VARIABLE);
+                }
+                for m in &c.methods {
+                    self.function_info(&m.def);
+                    children.push(Outline {
+                        name: m.def.name.name.clone(),
+                        detail: signature(&m.def),
+                        kind: SymbolKind::METHOD,
+                        span: m.def.span,
+                        name_span: m.def.name.span,
+                        children: Vec::new(),
+                    });
+                }
+                for m in &c.methods {
+                    self.function_body(&m.def);
+                }
+                self.scopes.pop();
+                self.symbols.outline.push(Outline {
+                    name: c.name.name.clone(),
+                    detail: "shader class".to_string(),
+                    kind: SymbolKind::CLASS,
+                    span: c.span,
+                    name_span: c.name.span,
+                    children,
+                });
+            }
             Item::Error(_) => {}
         }
     }
@@ -333,6 +378,11 @@ impl Walk<'_> {
             ExprKind::Index { base, index } => {
                 self.expr(base);
                 self.expr(index);
+            }
+            ExprKind::Member { base, .. } => self.expr(base),
+            ExprKind::MethodCall { base, args, .. } => {
+                self.expr(base);
+                args.iter().for_each(|a| self.expr(a));
             }
             ExprKind::Unary { operand, .. } | ExprKind::Cast { operand, .. } => self.expr(operand),
             ExprKind::Binary { lhs, rhs, .. } => {

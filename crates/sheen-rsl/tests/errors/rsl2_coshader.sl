@@ -1,0 +1,6 @@
+surface usescoshader()
+{
+    shader s = getshader("base");
+    Ci = s->getColor(P);
+    Oi = 1;
+}

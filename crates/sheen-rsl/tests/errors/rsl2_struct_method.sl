@@ -1,0 +1,10 @@
+struct Counter {
+    float n = 0;
+};
+
+surface counts()
+{
+    Counter c;
+    c->add(1);
+    Ci = c->n;
+}

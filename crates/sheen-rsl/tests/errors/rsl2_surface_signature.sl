@@ -1,0 +1,6 @@
+class wrong()
+{
+    public void surface(output color Ci) {
+        Ci = 1;
+    }
+}
