@@ -186,6 +186,9 @@ pub enum ArraySize {
     /// `name[]` — length from the initialiser (or, for function
     /// parameters, from the argument).
     Open(Span),
+    /// `name[n]` with a size known only at run time (RSL 2.0): a local
+    /// becomes a resizable array of that length.
+    Expr(Box<Expr>, Span),
     /// A size that is not a whole number (already reported): the name is
     /// still an array, so its uses are not reported again.
     Bad(Span),

@@ -1125,7 +1125,8 @@ fn array_op(
         let n = n.floor();
         if n > most as f32 {
             ex.error(format!(
-                "`{}` of a resizable array to {n} elements is past the {most} this array may hold on a grid                  of {} points; it stops there",
+                "`{}` of a resizable array to {n} elements is past the {most} this array may hold on a grid \
+                 of {} points; it stops there",
                 op.name(),
                 rf.lanes(array)
             ));

@@ -190,3 +190,64 @@ fn a_resizable_array_grows_with_push_and_sums() {
         [(4.0 * c + 6.0) / 128.0, (c + 3.0) / 32.0, 3.0 / 4.0]
     });
 }
+
+/// Lengths a resizable array cannot have: one located error each at run
+/// time (the length stops at 0, or at the most the array may hold on the
+/// grid, so no input makes memory run away), and a warning for a `pop` of
+/// an empty array; the render fails (exit status 1) but finishes.
+#[test]
+fn impossible_array_lengths_are_located_errors() {
+    let dir = scratch("rsl2-lengths");
+    let shader = "surface badsize(float n = -1)
+{
+    float a[];
+    resize(a, n);
+    color big[];
+    resize(big, 1e9);
+    float x = pop(a);
+    Ci = x + arraylength(big) * 0;
+    Oi = 1;
+}
+";
+    std::fs::write(dir.join("badsize.sl"), shader).unwrap();
+    let rib = "Format 8 8 1\nDisplay \"bad.tif\" \"file\" \"rgb\"\nProjection \"orthographic\"\nWorldBegin\n\
+               Surface \"badsize\"\nPatch \"bilinear\" \"P\" [-1 1 1  1 1 1  -1 -1 1  1 -1 1]\nWorldEnd\n";
+    std::fs::write(dir.join("bad.rib"), rib).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_sheen"))
+        .current_dir(&dir)
+        .args(["render", "bad.rib"])
+        .env("SHEEN_SHADERS", ".")
+        .env("SHEEN_SHADER_CACHE", "off")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(dir.join("bad.tif").exists(), "the image is still written");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(stderr, LENGTH_ERRORS);
+}
+
+/// What `sheen render` prints: 69042 colours × 81 points × 3 floats is the
+/// most under the 2²⁴-float limit.
+const LENGTH_ERRORS: &str = "\
+error: in shader `badsize`: `resize` of a resizable array to -1 elements: a length cannot be negative; it is 0
+  --> ./badsize.sl:4:5
+  |
+4 |     resize(a, n);
+  |     ^^^^^^^^^^^^
+
+error: in shader `badsize`: `resize` of a resizable array to 1000000000 elements is past the 69042 this array \
+may hold on a grid of 81 points; it stops there
+  --> ./badsize.sl:6:5
+  |
+6 |     resize(big, 1e9);
+  |     ^^^^^^^^^^^^^^^^
+
+warning: in shader `badsize`: `pop` of an empty resizable array gives 0
+  --> ./badsize.sl:7:15
+  |
+7 |     float x = pop(a);
+  |               ^^^^^^
+
+2 errors, 1 warning
+";

@@ -410,6 +410,36 @@ impl<'a> Lower<'a> {
                 normalized: None,
             });
         }
+        // Formals after the arguments, each at its default (a method the
+        // renderer calls with fewer arguments than it declares, such as a
+        // class light's optional outputs).
+        for p in f.params.iter().skip(args.len()) {
+            let Some(init) = &p.default else { continue };
+            let ty = self.formal_type(p);
+            let varying = p.ty.detail != Some(ast::Detail::Uniform);
+            let (base, array) = match ty {
+                Ty::Array(b, n) => (b, Some(n)),
+                Ty::Dyn(b) => (b, Some(0)),
+                t => (t.storage(), None),
+            };
+            let reg = self.new_reg(base, array, varying, RegKind::Var, Some(&p.name.name));
+            self.code.regs[reg as usize].resizable = matches!(ty, Ty::Dyn(_));
+            let id = self.declare_var(VarInfo {
+                name: p.name.name.clone(),
+                ty,
+                varying,
+                reg,
+                kind: VarKind::FuncParam { output: p.output, copy: true },
+                span: p.name.span,
+                varying_depth: self.varying_depth,
+                used: true,
+                alias_of: None,
+                normalized: None,
+            });
+            if !ty.is_error() {
+                self.initialize(id, init, p.span);
+            }
+        }
         let stmts = &f.body.stmts;
         let tail_return = matches!(stmts.last().map(|s| &s.kind), Some(StmtKind::Return(_)));
         let body_len = if tail_return { stmts.len() - 1 } else { stmts.len() };
@@ -536,6 +566,7 @@ fn quiet_formal_type(p: &ast::Formal) -> Ty {
         None => Ty::Val(base),
         Some(ast::ArraySize::Fixed(n, _)) => Ty::Array(base, *n),
         Some(ast::ArraySize::Open(_) | ast::ArraySize::Bad(_)) => Ty::Array(base, 0),
+        Some(ast::ArraySize::Expr(..)) => Ty::Error,
     }
 }
 

@@ -473,7 +473,12 @@ impl<'a> Lower<'a> {
         }
         let mut args = vec![];
         for p in &f.params {
-            let ty = self.formal_type(p);
+            // An open formal (`float a[]`) takes an array of any length,
+            // resizable ones included: it is checked as resizable.
+            let ty = match (self.formal_type(p), &p.array, &p.default) {
+                (Ty::Array(b, 0), Some(ast::ArraySize::Open(_)), None) => Ty::Dyn(b),
+                (t, _, _) => t,
+            };
             let varying = p.ty.detail == Some(ast::Detail::Varying);
             let reg = match ty {
                 Ty::Struct(sid) => self.new_record(sid, &p.name.name, p.span),
@@ -546,6 +551,10 @@ impl<'a> Lower<'a> {
         match &p.array {
             None => Ty::Val(base),
             Some(ast::ArraySize::Fixed(n, _)) => Ty::Array(base, *n),
+            Some(ast::ArraySize::Expr(e, _)) => {
+                self.size_not_constant(e);
+                Ty::Error
+            }
             Some(ast::ArraySize::Open(_) | ast::ArraySize::Bad(_)) => match &p.default {
                 Some(ast::Init::List(items, _)) => Ty::Array(base, items.len() as u32),
                 _ => Ty::Array(base, 0),
@@ -721,6 +730,13 @@ impl<'a> Lower<'a> {
                 self.error(*lspan, "a list in braces can only initialise an array");
             }
         }
+    }
+
+    /// An array size that is not a constant where one is needed (a
+    /// parameter, a member).
+    fn size_not_constant(&mut self, e: &ast::Expr) {
+        let text = self.source_text(e.span);
+        self.error(e.span, format!("the size of an array must be a whole number such as `3`, not `{text}`"));
     }
 
     /// Varying data may not be stored in a uniform variable.

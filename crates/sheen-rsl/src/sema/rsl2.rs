@@ -119,6 +119,10 @@ impl<'a> Lower<'a> {
             None => Ty::Val(base),
             Some(ast::ArraySize::Fixed(n, _)) => Ty::Array(base, *n),
             Some(ast::ArraySize::Bad(_)) => Ty::Error,
+            Some(ast::ArraySize::Expr(e, _)) => {
+                self.size_not_constant(e);
+                Ty::Error
+            }
             Some(ast::ArraySize::Open(_)) => match &d.init {
                 Some(ast::Init::List(items, _)) => Ty::Array(base, items.len() as u32),
                 _ => Ty::Dyn(base),
@@ -181,7 +185,10 @@ impl<'a> Lower<'a> {
         }
         if let Some(a) = &d.array {
             let span = match a {
-                ast::ArraySize::Fixed(_, s) | ast::ArraySize::Open(s) | ast::ArraySize::Bad(s) => *s,
+                ast::ArraySize::Fixed(_, s)
+                | ast::ArraySize::Open(s)
+                | ast::ArraySize::Bad(s)
+                | ast::ArraySize::Expr(_, s) => *s,
             };
             self.error(span, "arrays of structs are not supported yet");
         }
@@ -491,7 +498,9 @@ impl<'a> Lower<'a> {
             let Some(var) = self.global_var(g, span) else { return };
             args.push(Arg { val: self.var_val(var), lvalue: Some(var), span });
         }
-        let fits = m.def.params.len() == args.len()
+        // The formals after those the renderer binds need defaults.
+        let fits = m.def.params.len() >= args.len()
+            && m.def.params.iter().skip(args.len()).all(|p| p.default.is_some())
             && m.def.params.iter().zip(globals).all(|(p, g)| {
                 p.output && p.array.is_none() && super::call::quiet_value_type(p.ty.ty) == Some(g.ty().0)
             });

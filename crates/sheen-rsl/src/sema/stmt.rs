@@ -86,6 +86,8 @@ impl<'a> Lower<'a> {
             None => Ty::Val(base),
             Some(ast::ArraySize::Fixed(n, _)) => Ty::Array(base, *n),
             Some(ast::ArraySize::Bad(_)) => Ty::Error,
+            // RSL 2.0: `color c[n];` is a resizable array of n elements.
+            Some(ast::ArraySize::Expr(..)) => Ty::Dyn(base),
             Some(ast::ArraySize::Open(_)) => match &d.init {
                 Some(ast::Init::List(items, _)) => Ty::Array(base, items.len() as u32),
                 // RSL 2.0: `color list[];` is a resizable array, empty at
@@ -125,6 +127,24 @@ impl<'a> Lower<'a> {
             alias_of: None,
             normalized,
         });
+        if let Some(ast::ArraySize::Expr(size, _)) = &d.array {
+            let n = self.expr(size, Some(Ty::FLOAT));
+            if let Some(n) = self.coerce(n, Ty::FLOAT, size.span) {
+                if n.varying {
+                    self.error(
+                        size.span,
+                        "a resizable array has one length for the whole grid, so this length must be uniform",
+                    );
+                } else if !vty.is_error() {
+                    let op = crate::ir::ArrayOpKind::Resize;
+                    self.emit(Inst::ArrayOp { op, dst: None, array: reg, arg: Some(n.reg) }, d.span);
+                }
+            }
+            if let Some(ast::Init::List(_, span)) = &d.init {
+                self.error(*span, "an array whose length is computed cannot also be given a list");
+                return;
+            }
+        }
         match &d.init {
             // Without its type (reported when parsed), a list has nothing
             // to be checked against.

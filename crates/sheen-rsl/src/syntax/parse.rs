@@ -1026,7 +1026,11 @@ impl Parser<'_> {
                 let n = self.array_size();
                 self.close(open, Tok::RBracket, "after the array size");
                 let span = self.span_from(open);
-                array = Some(n.map_or(ArraySize::Bad(span), |n| ArraySize::Fixed(n, span)));
+                array = Some(match n {
+                    Ok(n) => ArraySize::Fixed(n, span),
+                    Err(Some(e)) => ArraySize::Expr(Box::new(e), span),
+                    Err(None) => ArraySize::Bad(span),
+                });
             }
         }
         let init = if self.eat(Tok::Assign) {
@@ -1045,13 +1049,22 @@ impl Parser<'_> {
     /// The size in `name[size]`: a whole number, or a constant expression
     /// of numbers such as `(1+1+1)` or `2*4` (what a macro often expands
     /// to), folded here.
-    fn array_size(&mut self) -> Option<u32> {
+    /// `Err(Some(size))` for a size that is an expression of names (a
+    /// resizable array's length, RSL 2.0: sema decides where that is
+    /// allowed), `Err(None)` for one already reported.
+    fn array_size(&mut self) -> Result<u32, Option<Expr>> {
         let t = *self.tok();
         let start = self.pos;
         let e = self.expr();
         let value = constant_number(&e);
         if let Some(n) = value.filter(|n| *n >= 1.0 && n.fract() == 0.0 && *n <= MAX_ARRAY as f64) {
-            return Some(n as u32);
+            return Ok(n as u32);
+        }
+        if value.is_none()
+            && !matches!(e.kind, ExprKind::Error | ExprKind::Str(_))
+            && self.kind() == Tok::RBracket
+        {
+            return Err(Some(e));
         }
         if let Some(n) = value.filter(|n| *n > MAX_ARRAY as f64) {
             let d = Diagnostic::error(format!(
@@ -1073,7 +1086,7 @@ impl Parser<'_> {
         while !matches!(self.kind(), Tok::RBracket | Tok::Semi | Tok::Eof) {
             self.bump();
         }
-        None
+        Err(None)
     }
 
     fn init(&mut self, allow_split: bool) -> Init {
