@@ -138,6 +138,10 @@ fn every_standard_and_benchmark_shader_parses_without_diagnostics() {
         let f = map.add(p.display().to_string(), std::fs::read_to_string(&p).unwrap());
         let (file, diags) = parse(&map, f, &CompileOptions::default());
         assert!(diags.is_empty(), "{}:\n{}", p.display(), diags.render(&map));
+        // An RSL 2.0 class (checked by compile.rs) is not a shader item.
+        if file.items.iter().any(|i| matches!(i, Item::Class(_))) {
+            continue;
+        }
         let s = shader(&file);
         assert_eq!(s.name.name, p.file_stem().unwrap().to_str().unwrap());
         assert!(!s.body.stmts.is_empty());
