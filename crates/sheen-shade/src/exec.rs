@@ -1115,7 +1115,7 @@ fn array_op(
     let len = rf.elements(code, array);
     let wanted = |rf: &RegFile, ex: &mut Exec| -> usize {
         let n = arg.and_then(|a| rf.f[a as usize].first().copied()).unwrap_or(0.0);
-        if !(n >= 0.0) {
+        if n.is_nan() || n < 0.0 {
             ex.error(format!(
                 "`{}` of a resizable array to {n} elements: a length cannot be negative; it is 0",
                 op.name()
