@@ -266,8 +266,12 @@ impl Session {
         threads: Option<usize>,
     ) -> Option<(RenderOutput, Vec<Message>)> {
         let loaded = self.loaded.as_ref()?;
-        let settings =
-            RenderSettings { threads, progress: Some(progress), textures: Some(loaded.textures.clone()), region: None };
+        let settings = RenderSettings {
+            threads,
+            progress: Some(progress),
+            textures: Some(loaded.textures.clone()),
+            region: None,
+        };
         let reporter = CollectingReporter::default();
         let output = sheen_reyes::render(&loaded.frame, &settings, &reporter);
         let mut seen = HashSet::new();
