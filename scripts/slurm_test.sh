@@ -70,7 +70,7 @@ cleanup() {
 }
 trap cleanup EXIT
 
-mkdir -p "$T/munge" "$T/state" "$T/spool" "$T/log" "$T/work"
+mkdir -p "$T/munge" "$T/state" "$T/spool" "$T/log" "$T/job"
 chmod 700 "$T/munge"
 dd if=/dev/urandom of="$T/munge/munge.key" bs=1024 count=1 status=none
 chmod 400 "$T/munge/munge.key"
@@ -148,8 +148,8 @@ wait_jobs() {
 }
 
 # --- The scene ---------------------------------------------------------------
-cd "$T/work"
-python3 /work/shared/bench/make_scenes.py "$T/work/bench" >/dev/null 2>&1 || python3 "$ROOT/bench/make_scenes.py" "$T/work/bench" >/dev/null
+cd "$T/job"
+python3 "$ROOT/bench/make_scenes.py" "$T/job/bench" >/dev/null
 cp bench/spheres.rib spheres.rib
 "$SHEEN" render -q spheres.rib
 mv spheres.tif whole.tif

@@ -31,9 +31,7 @@ def main():
     sheen = os.path.abspath(a.sheen)
     work = tempfile.mkdtemp(prefix="sheen-tiles-")
     try:
-        gen = "/work/shared/bench/make_scenes.py"
-        if not os.path.exists(gen):
-            gen = os.path.join(HERE, "..", "bench", "make_scenes.py")
+        gen = os.path.join(HERE, "..", "bench", "make_scenes.py")
         subprocess.run([sys.executable, gen, work], check=True, stdout=subprocess.DEVNULL)
         env_cache = os.path.join(work, "cache")
         os.environ["SHEEN_SHADER_CACHE"] = env_cache
