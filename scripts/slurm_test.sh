@@ -167,6 +167,11 @@ for n in range(1, 11):
             l = f'Display "seq.{n:02d}.tif" "file" "rgba"'
         elif l == "Translate 0 0 16":
             l = f"Translate {0.15 * (n - 5):.2f} 0 16"
+        elif l.startswith("PixelSamples") and n == 6:
+            # Frame 6 is the one killed mid-render: a few seconds of
+            # sampling, so that the kill lands while it renders however
+            # fast the machine is.
+            l = "PixelSamples 16 16"
         out.append(l)
     out.append("FrameEnd")
 open("seq.rib", "w").write("\n".join(out) + "\n")
@@ -202,7 +207,7 @@ cmp -s spheres.tif whole.tif || { say "FAILED: the one-task render differs from 
 say "one task of $CPUS cores: ${whole_wall}s on the cluster"
 
 # --- 2. A 10-frame sequence, one task killed mid-render and requeued ----------
-out=$("$SHEEN" farm submit seq.rib --dir seq.farm)
+out=$("$SHEEN" farm submit seq.rib --dir seq.farm --cores 1)
 echo "$out"
 seq_id=$(echo "$out" | sed -n 's/^submitted job \([0-9]*\):.*/\1/p')
 # Task 5 renders frame 6: catch it while it renders (its image not yet
