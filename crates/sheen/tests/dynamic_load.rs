@@ -4,6 +4,9 @@
 //! render; each way a plug-in can fail that Sheen can see is one error at
 //! the `Procedural`, and the render goes on.
 
+mod common;
+
+use common::sheen;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -37,16 +40,6 @@ fn plugin_from(text: &str, dir: &Path, name: &str) {
     let source = dir.join(format!("{name}.c"));
     std::fs::write(&source, text).unwrap();
     plugin(&source, dir, name);
-}
-
-fn sheen(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sheen"))
-        .args(args)
-        .current_dir(dir)
-        .env_remove("SHEEN_SHADERS")
-        .env("SHEEN_SHADER_CACHE", dir.join("shader-cache"))
-        .output()
-        .unwrap()
 }
 
 fn stderr(o: &Output) -> String {

@@ -4,24 +4,17 @@
 //! display; bad sets of tiles are refused with one clear error and nothing
 //! written.
 
+mod common;
+
+use common::sheen;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sheen-tiles-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
-}
-
-fn sheen(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sheen"))
-        .args(args)
-        .current_dir(dir)
-        .env_remove("SHEEN_SHADERS")
-        .env("SHEEN_SHADER_CACHE", "off")
-        .output()
-        .unwrap()
 }
 
 fn ok(o: &Output) {

@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
 
 pub const SIZE: u32 = 201;
 pub const HALF_WIDTH: f64 = 1.1;
@@ -150,4 +150,16 @@ pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 pub fn normalize(a: [f64; 3]) -> [f64; 3] {
     let l = dot(a, a).sqrt();
     a.map(|v| v / l)
+}
+
+/// Runs `sheen ARGS` in `dir` as a user would, with no `SHEEN_SHADERS` and
+/// no shader cache.
+pub fn sheen(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sheen"))
+        .args(args)
+        .current_dir(dir)
+        .env_remove("SHEEN_SHADERS")
+        .env("SHEEN_SHADER_CACHE", "off")
+        .output()
+        .unwrap()
 }
