@@ -244,6 +244,18 @@ fn differing(a: &[u8], b: &[u8]) -> usize {
     a.iter().zip(b).filter(|(x, y)| x != y).count()
 }
 
+/// Compares images without printing them.
+fn same_image(shown: &[u8], expected: &[u8], what: &str) {
+    assert!(
+        shown == expected,
+        "{what}: {} of {} bytes differ ({} shown, {} expected)",
+        differing(shown, expected),
+        expected.len(),
+        shown.len(),
+        expected.len()
+    );
+}
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sheen-serve-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -270,7 +282,7 @@ fn serve_in_a_browser() {
     // The page loads and shows the image `sheen render` writes.
     browser.call("POST", "/url", json!({"url": url}));
     let first = browser.wait_render(0);
-    assert_eq!(browser.image(), before, "the page's image is not sheen render's");
+    same_image(&browser.image(), &before, "the page's image is not sheen render's");
 
     // Every instance is listed, with the RIB's value and the default.
     let listed = browser.script("return document.querySelectorAll('#instances details').length", json!([]));
@@ -289,7 +301,7 @@ fn serve_in_a_browser() {
         json!([]),
     );
     let edited = browser.wait_render(first);
-    assert_eq!(browser.image(), after, "after the slider, the page's image is not sheen render's with Kd 1");
+    same_image(&browser.image(), &after, "after the slider, the page's image is not sheen render's with Kd 1");
 
     // A second tab sees the same image and value; its edit reaches the first.
     let tab1 = browser.call("GET", "/window", Value::Null);
@@ -300,7 +312,7 @@ fn serve_in_a_browser() {
         .wait("the scene in the second tab", "return document.querySelectorAll('#instances details').length");
     browser.wait("the image in the second tab", "return Number(document.body.dataset.buckets || 0) > 0");
     assert_eq!(browser.done(), edited);
-    assert_eq!(browser.image(), after, "the second tab's image");
+    same_image(&browser.image(), &after, "the second tab's image");
     let kd = browser.script(
         "return document.querySelector('input[type=number][data-instance=\"3\"][data-param=\"Kd\"]').value",
         json!([]),
@@ -313,10 +325,10 @@ fn serve_in_a_browser() {
     );
     let back = browser.wait_render(edited);
     let tab2_image = browser.image();
-    assert_eq!(tab2_image, before, "Kd back to 0.5 in the second tab");
+    same_image(&tab2_image, &before, "Kd back to 0.5 in the second tab");
     browser.call("POST", "/window", json!({"handle": tab1}));
     browser.wait_render(back - 1);
-    assert_eq!(browser.image(), tab2_image, "both tabs show one image");
+    same_image(&browser.image(), &tab2_image, "both tabs show one image");
     let kd = browser.script(
         "return document.querySelector('input[type=number][data-instance=\"3\"][data-param=\"Kd\"]').value",
         json!([]),
@@ -369,20 +381,26 @@ fn serve_in_a_browser() {
     let fixed = browser.wait_render(rendered_before);
     let shown = browser.script("return document.getElementById('diagnostics').textContent", json!([]));
     assert_eq!(shown, json!("0 errors, 0 warnings\n"));
-    assert_eq!(browser.image(), before);
+    same_image(&browser.image(), &before, "the page shows another image");
 
     // Another editor breaks the RIB on disk: the page shows the error and
     // the server stays up; mending it renders again.
     std::fs::write(dir.join("spheres.rib"), scene(None).replace("Sphere 0.9", "Sphere [0.9")).unwrap();
     let error = browser.wait(
         "the RIB's error",
-        "const t = document.getElementById('load-messages').textContent; return t.includes('error') ? t : ''",
+        "const t = document.getElementById('load-messages').textContent; return t.includes('spheres.rib:') ? t : ''",
     );
     assert!(error.as_str().unwrap().contains("spheres.rib:"), "{error}");
     std::fs::write(dir.join("spheres.rib"), scene(Some(1.0))).unwrap();
     browser.wait_render(fixed);
     browser.wait("the error to go", "return document.getElementById('load-messages').textContent === ''");
-    assert_eq!(browser.image(), after, "the RIB changed on disk renders again");
+    // The broken file may have been rendered too (what parsed of it):
+    // the mended one is the render that follows.
+    let t = Instant::now();
+    while browser.image() != after {
+        assert!(t.elapsed() < PATIENCE, "the RIB changed on disk was not rendered again");
+        std::thread::sleep(Duration::from_millis(100));
+    }
 
     // Another editor changes the shader on disk: the page renders it.
     let brighter = PLASTIC.replace("float Kd = 0.5;", "float Kd = 1;");

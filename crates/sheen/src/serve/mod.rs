@@ -68,6 +68,9 @@ struct Picture {
     rgba: Vec<u8>,
 }
 
+/// How long a file must go unchanged before a change on disk is read.
+const FILE_SETTLE: Duration = Duration::from_millis(60);
+
 /// What the server's threads share.
 struct Shared {
     queue: Mutex<VecDeque<Command>>,
@@ -105,6 +108,17 @@ impl Shared {
         let mut queue = lock(&self.queue);
         while queue.is_empty() {
             queue = self.wake.wait(queue).unwrap_or_else(|e| e.into_inner());
+        }
+        // An editor writing a file truncates it first and may write it in
+        // pieces: a change on disk is read once the file has been quiet for
+        // a moment, not half-written.
+        while queue.iter().any(|c| matches!(c, Command::Changed(_))) {
+            let queued = queue.len();
+            let (q, _) = self.wake.wait_timeout(queue, FILE_SETTLE).unwrap_or_else(|e| e.into_inner());
+            queue = q;
+            if queue.len() == queued {
+                break;
+            }
         }
         self.cancel.store(false, Ordering::SeqCst);
         queue.drain(..).collect()
