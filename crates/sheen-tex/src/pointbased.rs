@@ -332,6 +332,8 @@ pub struct MicroBuffer {
     dirs: Vec<Vec3>,
     solid: Vec<f32>,
     cover: Vec<f32>,
+    /// The nearest distance drawn into each texel.
+    depth: Vec<f32>,
     colour: Vec<[f32; 3]>,
     stack: Vec<u32>,
     /// The normal and cos(cone angle) of the point being gathered at.
@@ -381,6 +383,7 @@ impl MicroBuffer {
             dirs,
             solid,
             cover: vec![0.0; n],
+            depth: vec![f32::INFINITY; n],
             colour: vec![[0.0; 3]; n],
             stack: vec![],
             normal: Vec3::new(0.0, 0.0, 1.0),
@@ -394,22 +397,40 @@ impl MicroBuffer {
 
     fn clear(&mut self) {
         self.cover.iter_mut().for_each(|c| *c = 0.0);
+        self.depth.iter_mut().for_each(|d| *d = f32::INFINITY);
         self.colour.iter_mut().for_each(|c| *c = [0.0; 3]);
     }
 
-    /// Adds `amount` of texel `k`'s coverage, up to full.
+    /// Adds `amount` of texel `k`'s coverage at distance `depth` from a
+    /// disc of radius `r`. The walk draws discs only roughly near to far
+    /// (node by node), so a texel keeps the nearest depth drawn into it:
+    /// a disc clearly in front of that (by more than its radius) goes over
+    /// what is there, hiding its share of it; anything else fills the room
+    /// left, up to full (neighbouring discs of one surface add up).
     #[inline]
-    fn add(&mut self, k: usize, amount: f32, colour: [f32; 3]) {
-        let room = 1.0 - self.cover[k];
+    fn add(&mut self, k: usize, amount: f32, colour: [f32; 3], depth: f32, r: f32) {
+        let cover = self.cover[k];
+        let c = &mut self.colour[k];
+        if cover > 0.0 && depth + r < self.depth[k] {
+            let a = amount.min(1.0);
+            let keep = 1.0 - a;
+            self.cover[k] = a + keep * cover;
+            for j in 0..3 {
+                c[j] = a * colour[j] + keep * c[j];
+            }
+            self.depth[k] = depth;
+            return;
+        }
+        let room = 1.0 - cover;
         if room <= 0.0 {
             return;
         }
         let a = amount.min(room);
         self.cover[k] += a;
-        let c = &mut self.colour[k];
         for j in 0..3 {
             c[j] += a * colour[j];
         }
+        self.depth[k] = self.depth[k].min(depth);
     }
 
     /// Draws the disc at `c` (relative to the point) with normal `m` and
@@ -509,7 +530,7 @@ impl MicroBuffer {
                     }
                     let t = cm / den;
                     if t > 0.0 && (dir * t - c).length_squared() < r * r {
-                        self.add(k, 1.0, colour);
+                        self.add(k, 1.0, colour, t, r);
                     }
                 }
             }
@@ -520,13 +541,30 @@ impl MicroBuffer {
     /// reaches, partly covering the texels at its edges.
     fn splat(&mut self, c: Vec3, m: Vec3, r: f32, colour: [f32; 3], has_normal: bool) {
         let area = PI * r * r;
-        let tilt = if has_normal { c.dot(m.normalize()).abs() } else { c.length() };
+        let distance = c.length();
+        let tilt = if has_normal { c.dot(m.normalize()).abs() } else { distance };
         let res = self.res;
         let half = res as f32 * 0.5;
+        // The square is laid on the face the disc's centre lies in, and on
+        // a neighbouring face only where it crosses that face's edge: seen
+        // from a face whose plane the centre nearly lies in, the square
+        // would blow up to cover all of it.
+        let dominant = if c.x.abs() >= c.y.abs() && c.x.abs() >= c.z.abs() {
+            0
+        } else if c.y.abs() >= c.z.abs() {
+            1
+        } else {
+            2
+        };
+        let dominant_depth = c[dominant].abs();
+        let dominant_w = (area * tilt / (dominant_depth * dominant_depth * dominant_depth)).sqrt() * 0.5;
         for f in 0..6 {
             let (a, s, b, cc) = face_axes(f);
             let depth = s * c[a];
             if depth <= 0.0 {
+                continue;
+            }
+            if a != dominant && s * c[a] / dominant_depth + dominant_w <= 1.0 {
                 continue;
             }
             let projected = area * tilt / (depth * depth * depth);
@@ -546,7 +584,7 @@ impl MicroBuffer {
                     let du = (x1.min(iu as f32 + 1.0) - x0.max(iu as f32)).max(0.0);
                     let amount = du * dv;
                     if amount > 0.0 {
-                        self.add((f * res + iv) * res + iu, amount, colour);
+                        self.add((f * res + iv) * res + iu, amount, colour, distance, r);
                     }
                 }
             }

@@ -209,6 +209,55 @@ fn point_based_occlusion_under_a_disc_is_its_form_factor() {
     }
 }
 
+/// The form factor from a point at the origin facing `n` to the square
+/// `square(side, _, h, …)` (facing the point), by a fine quadrature.
+fn square_form_factor(side: f32, h: f32, n: Vec3, at_x: f32) -> f32 {
+    let k = 600;
+    let cell = side / k as f32;
+    let mut sum = 0.0f64;
+    for j in 0..k {
+        for i in 0..k {
+            let q = Vec3::new(
+                -0.5 * side + (i as f32 + 0.5) * cell - at_x,
+                -0.5 * side + (j as f32 + 0.5) * cell,
+                h,
+            );
+            let s2 = q.length_squared();
+            let cos_point = q.dot(n) / s2.sqrt();
+            if cos_point > 0.0 {
+                let cos_square = h / s2.sqrt();
+                sum += (cos_point * cos_square / (PI * s2)) as f64 * (cell * cell) as f64;
+            }
+        }
+    }
+    sum as f32
+}
+
+#[test]
+fn a_ceiling_seen_sideways_occludes_smoothly_as_the_point_moves() {
+    // A point below a ceiling of discs, facing along it (a wall under a
+    // ceiling, the Cornell box's case), moved in small steps across one
+    // disc spacing: a disc whose centre passes through the plane of a face
+    // of the microbuffer's cube must not cover that whole face. (It did:
+    // the back wall of the Cornell box came out in vertical streaks.)
+    let (side, h, k) = (2.0f32, 0.2f32, 80);
+    let cloud = square(side, k, h, Vec3::new(0.0, 0.0, -1.0), [1.0; 3]);
+    let tree = Octree::new(&cloud);
+    let n = Vec3::new(0.0, -1.0, 0.0);
+    let mut buf = MicroBuffer::new(20);
+    let spacing = side / k as f32;
+    let mut seen = vec![];
+    for step in 0..=20 {
+        let x = spacing * (0.5 + step as f32 / 20.0);
+        let (occ, _) = tree.gather(&cloud, Vec3::new(x, 0.0, 0.0), n, &Gather::default(), &mut buf);
+        seen.push(occ);
+    }
+    let want = square_form_factor(side, h, n, spacing);
+    let (lo, hi) = seen.iter().fold((f32::MAX, f32::MIN), |(l, h), &o| (l.min(o), h.max(o)));
+    assert!(hi - lo < 0.01, "occlusion {lo}..{hi} across one disc spacing: {seen:?}");
+    assert!((seen[10] - want).abs() < 0.03, "{} vs the form factor {want}", seen[10]);
+}
+
 #[test]
 fn a_point_inside_a_closed_emitter_receives_its_radiosity() {
     // A cube of six squares facing in, radiosity 1: occlusion 1 and
