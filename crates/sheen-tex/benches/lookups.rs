@@ -8,31 +8,19 @@
 //! and 64 (what the anisotropic filter costs: at 16 at most 4× an
 //! isotropic lookup).
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use sheen_tex::make::{texture_from_image, TextureSettings};
-use sheen_tex::{CacheOptions, Footprint, Image, LookupOptions, SampleType, TextureCache, TextureKind, Wrap};
+mod common;
 
-fn rand(k: u32) -> f32 {
-    let mut h = k.wrapping_mul(0x9E37_79B9) ^ 0x5bd1_e995;
-    h ^= h >> 15;
-    h = h.wrapping_mul(0x2c1b_3c6d);
-    h ^= h >> 12;
-    (h >> 8) as f32 / (1 << 24) as f32
-}
+use common::{rand, COUNT};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use sheen_tex::{CacheOptions, Footprint, LookupOptions, TextureCache};
 
 fn lookups(c: &mut Criterion) {
-    let n = 1024u32;
-    let mut img = Image::new(n, n, 3, SampleType::U8);
-    for (k, v) in img.data.iter_mut().enumerate() {
-        *v = rand(k as u32);
-    }
+    let n = common::SIDE;
     let path = std::env::temp_dir().join(format!("sheen-bench-{}.tx", std::process::id()));
-    let settings = TextureSettings { wrap: [Wrap::Periodic; 2], ..TextureSettings::default() };
-    texture_from_image(TextureKind::Plain, img, &path, &settings).unwrap();
+    common::make_texture(&path);
     let cache = TextureCache::new(CacheOptions::default());
     let opened = cache.open(path.to_str().unwrap());
     let tex = opened.texture().unwrap();
-    const COUNT: u32 = 4096;
     let regions: Vec<Footprint> = (0..COUNT)
         .map(|k| {
             let size = 2f32.powf(rand(4 * k) * 9.3 - 3.3) / n as f32;
@@ -80,29 +68,12 @@ fn lookups(c: &mut Criterion) {
         });
     }
     group.finish();
-    // By anisotropy: the regions of shading grids (16×16 neighbours a
-    // short side apart, each grid at a random place and angle), 2 texels
-    // across their short side and 1, 4, 16 or 64 times that along: what
-    // the probes cost, the tiles and cache lines being shared by
-    // neighbours as they are when a grid is shaded.
+    // By anisotropy: the regions of shading grids 2 texels across and 1,
+    // 4, 16 or 64 times that along (common::grid_regions).
     let mut group = c.benchmark_group("texture lookups by anisotropy");
     group.throughput(Throughput::Elements(COUNT as u64));
     for ratio in [1.0f32, 4.0, 16.0, 64.0] {
-        let set: Vec<Footprint> = (0..COUNT)
-            .map(|k| {
-                let (grid, i) = (k / 256, k % 256);
-                let size = 2.0 / n as f32;
-                let angle = rand(3 * grid + 1) * std::f32::consts::TAU;
-                let (c, s) = (angle.cos(), angle.sin());
-                let long = (c * size * ratio, s * size * ratio);
-                let short = (-s * size, c * size);
-                let (u, v) = ((i % 16) as f32, (i / 16) as f32);
-                let (x, y) = (rand(3 * grid), rand(3 * grid + 2));
-                // Neighbours along u are a long side apart, along v a short one.
-                let centre = (x + u * long.0 + v * short.0, y + u * long.1 + v * short.1);
-                Footprint::centred(centre, long, short)
-            })
-            .collect();
+        let set = common::grid_regions(ratio);
         group.bench_function(format!("{ratio}:1"), |b| {
             let mut s = cache.sampler(tex);
             let mut out = [0.0f32; 3];
