@@ -73,11 +73,22 @@ def compile_one(cfg, i, repo, path, h, header_dirs, sl_dirs):
     args = check_args(d, inc)
     rc, so, se = run_tool(cfg, ['check'] + args + [path])
     out = so + se
+    own_dir_only = False
+    if rc != 0 and inc:
+        # The repository's other header dirs are this run's guess at the
+        # include path, and among dirs equally near the first by name wins
+        # (RMR's FGShaders/ finds BMRTShaders/patterns.h, an older copy
+        # without smoothpulse, before arman/patterns.h). A user compiling
+        # the shader in its own dir has that dir and the renderer's own
+        # headers; when that compiles, the shader compiles (noted as such).
+        rc2, so2, se2 = run_tool(cfg, ['check', '-I', d, path])
+        if rc2 == 0:
+            inc, args, rc, out, own_dir_only = [], ['-I', d], 0, so2 + se2, True
     errs = [l for l in out.splitlines() if l.startswith('error')]
     ent = {'id': 's%04d' % i, 'repo': repo, 'path': path, 'hash': h, 'dir': d, 'incdirs': inc,
            'sldirs': nearest(d, sl_dirs[repo]), 'check_rc': rc,
            'check_cmd': ' '.join([cfg.sheen, 'check'] + args + [path]),
-           'check_errors': len(errs)}
+           'check_errors': len(errs), 'own_dir_only': own_dir_only}
     # The first error line, or for a failure without one its last output line.
     ent['check_first_error'] = errs[0] if errs else (out.strip().splitlines()[-1] if rc and out.strip() else '')
     if rc == 0:
@@ -120,8 +131,10 @@ def classify(cfg):
         dup_results = list(ex.map(check_dup, dups))
 
     ok = [s for s in shaders if s['check_rc'] == 0]
-    print('  unique: %d compile, %d fail; all files (duplicates in place): %d compile'
-          % (len(ok), len(shaders) - len(ok), len(ok) + sum(1 for d in dup_results if d['check_rc'] == 0)))
+    print('  unique: %d compile (%d of them only with their own dir and the renderer\'s headers), %d fail; '
+          'all files (duplicates in place): %d compile'
+          % (len(ok), sum(1 for s in ok if s['own_dir_only']), len(shaders) - len(ok),
+             len(ok) + sum(1 for d in dup_results if d['check_rc'] == 0)))
     with open(cfg.path('manifest.json'), 'w') as f:
         json.dump({'repos': repos, 'n_sl': len(all_sl), 'n_unique': len(uniq), 'dups': dup_results,
                    'shaders': shaders}, f, indent=1)
