@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
-"""imgdiff.py A B — prints `mean frac alpha` for two images of one size.
+"""imgdiff.py A B — prints `mean frac alpha mean8` for two images of one size.
 
 mean: mean absolute difference of the RGB channels (in [0, 1]) over all
 pixels; frac: the fraction of pixels whose largest channel difference is
 over 0.1; alpha: the mean absolute alpha difference (nan unless both have
-alpha). Exit status 2 when either cannot be read or the sizes differ.
+alpha); mean8: the mean difference of the two images each averaged over
+8×8-pixel blocks (the image cut to whole blocks), which ignores detail finer
+than 8 pixels — noise patterns or edges that differ point by point but not
+in tone. Exit status 2 when either cannot be read or the sizes differ.
 Needs numpy, and tifffile or Pillow.
 """
 import sys
@@ -44,7 +47,13 @@ def main():
     alpha = float('nan')
     if a.shape[2] >= 4 and b.shape[2] >= 4:
         alpha = float(np.abs(a[:, :, 3] - b[:, :, 3]).mean())
-    print('%.4f %.4f %.4f' % (d.mean(), (d.max(axis=2) > 0.1).mean(), alpha))
+    h, w = (a.shape[0] // 8) * 8, (a.shape[1] // 8) * 8
+    mean8 = float('nan')
+    if h and w:
+        def blocks(x):
+            return x[:h, :w, :c].reshape(h // 8, 8, w // 8, 8, c).mean(axis=(1, 3))
+        mean8 = float(np.abs(blocks(a) - blocks(b)).mean())
+    print('%.4f %.4f %.4f %.4f' % (d.mean(), (d.max(axis=2) > 0.1).mean(), alpha, mean8))
 
 
 main()

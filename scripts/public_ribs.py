@@ -297,13 +297,21 @@ def main():
                     'compared elsewhere with their own setup steps)')
     ap.add_argument('--summary-only', action='store_true', help="summarize --out's compare.tsv and logs again")
     ap.add_argument('--scenes', help='a file of repo/path names: compare only those scenes')
+    ap.add_argument('--diagnose', action='store_true',
+                    help='after --peer (or with --summary-only), render each scene both rendered that differs '
+                    'by more than 0.02 and says ShadingInterpolation "constant" again with "smooth" in both '
+                    'renderers (diagnose.tsv)')
     ap.add_argument('-v', '--verbose', action='store_true')
     args = ap.parse_args()
     args.sheen = str(Path(args.sheen).resolve())
+    global PYTHON
+    PYTHON = args.python
     out = args.out.resolve()
     if args.summary_only:
         rows = [l.rstrip('\n').split('\t') for l in list(open(out / 'compare.tsv'))[1:]]
         summarize([tuple(r) for r in rows], out)
+        if args.diagnose:
+            diagnose(args, out)
         return
     trees = out / 'trees'
     trees.mkdir(parents=True, exist_ok=True)
@@ -336,6 +344,8 @@ def main():
             for r in results:
                 f.write('\t'.join(str(x) for x in r) + '\n')
         summarize(results, out)
+        if args.diagnose:
+            diagnose(args, out)
 
 
 # What says a renderer lacked a shader or an archive the scene names: its
@@ -367,22 +377,102 @@ def summarize(results, out):
     difference of its images."""
     logs = out / 'logs'
     scenes = {}
-    for tag, _, aq_status, sh_status, aq_errors, sh_errors, diff in results:
+    for tag, img, aq_status, sh_status, aq_errors, sh_errors, diff in results:
         name = tag.replace('/', '_')
         lacks = any(re.search(LACKS[who], (logs / f'{name}.{who}.log').read_text(), re.MULTILINE)
                     for who in ('aqsis', 'sheen') if (logs / f'{name}.{who}.log').exists())
         ok = int(aq_status) == 0 and int(sh_status) == 0 and not lacks and diff[0].isdigit()
+        if ok and len(diff.split()) < 4:
+            diff = image_diff(out, tag, img) or diff
         mean = float(diff.split()[0]) if diff[0].isdigit() else float('inf')
-        was_ok, worst = scenes.get(tag, (True, 0.0))
-        scenes[tag] = (was_ok and ok, max(worst, mean))
-    both = {t: m for t, (ok, m) in scenes.items() if ok}
-    agree = [t for t, m in both.items() if m <= 0.02]
+        mean8 = float(diff.split()[3]) if len(diff.split()) >= 4 else float('inf')
+        was_ok, worst, worst8, errs = scenes.get(tag, (True, 0.0, 0.0, 0))
+        scenes[tag] = (was_ok and ok, max(worst, mean), max(worst8, mean8), max(errs, int(aq_errors)))
+    both = {t: v for t, v in scenes.items() if v[0]}
+    agree = [t for t, v in both.items() if v[1] <= 0.02]
+    agree8 = [t for t, v in both.items() if v[2] <= 0.02]
+    clean = {t: v for t, v in both.items() if v[3] == 0}
     with open(out / 'compare_scenes.tsv', 'w') as f:
-        for t, (ok, m) in scenes.items():
+        f.write('scene\trendered\tmean\tmean8\taqsis_errors\twhy\n')
+        for t, (ok, m, m8, errs) in scenes.items():
             why = why_apart(t, logs, out / 'trees') if ok and m > 0.02 else ''
-            f.write(f'{t}\t{"both" if ok else "not both"}\t{m:.4f}\t{why}\n')
+            f.write(f'{t}\t{"both" if ok else "not both"}\t{m:.4f}\t{m8:.4f}\t{errs}\t{why}\n')
     print(f'{len(scenes)} complete scenes compared; {len(both)} rendered by both (every image, no time-out, '
-          f'no shader or archive missing); {len(agree)} within 0.02 mean difference on every image')
+          f'no shader or archive missing); {len(agree)} within 0.02 mean difference on every image; '
+          f'{len(agree8)} within 0.02 once both are averaged over 8x8-pixel blocks')
+    print(f'of those {len(both)}, {len(clean)} where Aqsis reported no error (dropped no request): '
+          f'{sum(1 for t in clean if t in agree)} within 0.02, {sum(1 for t in clean if t in agree8)} '
+          f'within 0.02 on 8x8 blocks')
+
+
+def image_diff(out, tag, img, runs='runs'):
+    """imgdiff.py's line for one image of one scene as the runs left it, or None."""
+    repo, path = tag.split('/', 1)
+    a, s = (out / runs / who / repo / os.path.dirname(path) / img for who in ('aqsis', 'sheen'))
+    if not (a.exists() and s.exists()):
+        return None
+    d = subprocess.run([sys.executable if not PYTHON else PYTHON, str(Path(__file__).parent / 'imgdiff.py'),
+                        str(a), str(s)], capture_output=True, text=True)
+    line = d.stdout.strip()
+    return line if line[:1].isdigit() else None
+
+
+PYTHON = None
+
+
+def diagnose(args, out):
+    """Scenes that both rendered but differ, rendered again by both with
+    `ShadingInterpolation "constant"` read as "smooth": Sheen shades a
+    constant micropolygon at its centre, Aqsis colours it with a corner's
+    value, so flat-shaded patterns are half a micropolygon apart. When the
+    smooth renders agree, that is the difference. diagnose.tsv: scene,
+    mean before, mean with smooth."""
+    peer = Path(args.peer)
+    aq_env = dict(os.environ, PATH=f'{peer}/bin:' + os.environ.get('PATH', ''),
+                  LD_LIBRARY_PATH=f'{peer}/lib:{peer}/lib/aqsis')
+    lib = [str(p) for p in sorted(Path(args.peer_shaders).iterdir()) if p.is_dir()] if args.peer_shaders else []
+    trees = out / 'trees'
+    rows = [l.rstrip('\n').split('\t') for l in list(open(out / 'compare_scenes.tsv'))[1:]]
+    found = []
+    for tag, rendered, mean, *_ in rows:
+        if rendered != 'both' or float(mean) <= 0.02:
+            continue
+        repo, path = tag.split('/', 1)
+        text = text_of(trees / repo / path)
+        if not re.search(r'ShadingInterpolation\s+"constant"', text):
+            continue
+        smooth = re.sub(r'(ShadingInterpolation\s+)"constant"', r'\1"smooth"', text)
+        means = []
+        for img in file_displays(text):
+            ok = True
+            for who in ('aqsis', 'sheen'):
+                src = out / 'runs' / who / repo / os.path.dirname(path)
+                d = out / 'runs-smooth' / who / repo / os.path.dirname(path)
+                if not d.exists():
+                    shutil.copytree(src, d, symlinks=True, ignore_dangling_symlinks=True)
+                scene = d / ('smooth-' + Path(path).name.replace('.gz', ''))
+                scene.write_text(smooth, encoding='latin-1')
+                if (d / img).exists():
+                    (d / img).unlink()
+                if who == 'aqsis':
+                    st, _ = run(['aqsis', '-option=Option "display" "string framebuffer" ["null_dspy.so"]',
+                                 scene.name], d, aq_env, args.timeout)
+                else:
+                    hd = sorted({str(h.parent) for h in (trees / repo).rglob('*.h')})
+                    env = dict(os.environ, SHEEN_SHADERS=':'.join(['.'] + lib + hd), RUST_BACKTRACE='0')
+                    st, _ = run([args.sheen, 'render', scene.name], d, env, args.timeout)
+                ok = ok and st == 0
+            line = image_diff(out, tag, img, 'runs-smooth') if ok else None
+            means.append(float(line.split()[0]) if line else float('inf'))
+        m = max(means) if means else float('inf')
+        found.append((tag, float(mean), m))
+        print(f'{tag}\t{mean}\t{m:.4f}', file=sys.stderr)
+    with open(out / 'diagnose.tsv', 'w') as f:
+        f.write('scene\tmean\tmean_smooth\n')
+        for t, m, ms in found:
+            f.write(f'{t}\t{m:.4f}\t{ms:.4f}\n')
+    print(f'{len(found)} differing scenes say ShadingInterpolation "constant"; with "smooth" in both, '
+          f'{sum(1 for _, _, ms in found if ms <= 0.02)} agree within 0.02')
 
 
 if __name__ == '__main__':

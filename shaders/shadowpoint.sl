@@ -4,7 +4,8 @@
  * rendered from the light along the world axes (sfpx looks along +x, sfnx
  * along -x, ...), each used for the points in its direction. samples,
  * width and blur go to shadow(); bias < 0 takes Attribute "shadow" "bias",
- * else Option "shadow" "bias". "raytrace" as shadowname (or as one of the
+ * else Option "shadow" "bias" (or the range
+ * "bias0" to "bias1"). "raytrace" as shadowname (or as one of the
  * six) traces the shadow instead: samples rays in a cone of half-angle
  * blur (radians; one ray when blur is 0), starting bias along the way when
  * bias >= 0, else the primitive's Attribute "trace" "bias". */
@@ -16,9 +17,13 @@ light shadowpoint(float intensity = 1; color lightcolor = 1;
                   float samples = 16; float width = 1; float blur = 0;
                   float bias = -1;)
 {
-    uniform float b = bias;
-    if (b < 0 && attribute("shadow:bias", b) == 0)
+    uniform float b = bias, b1 = -1;
+    if (b < 0 && attribute("shadow:bias", b) == 0) {
         option("shadow:bias", b);
+        option("shadow:bias1", b1); /* a range from b to b1 (PRMan 3, Aqsis) */
+    }
+    if (b1 < 0)
+        b1 = b;
     uniform float rays = blur > 0 ? samples : 1;
 #define SHADOWMAP(name) \
     if (name == "raytrace" || name == "shadow") { \
@@ -28,7 +33,7 @@ light shadowpoint(float intensity = 1; color lightcolor = 1;
             shadowed = shadow(name, Ps, "samples", rays, "blur", blur); \
     } else if (name != "") \
         shadowed = shadow(name, Ps, "samples", samples, "swidth", width, "twidth", width, \
-                          "blur", blur, "bias", b)
+                          "blur", blur, "bias", b, "bias1", b1)
     uniform float faces =
         (sfpx != "" || sfnx != "" || sfpy != "" || sfny != "" || sfpz != "" || sfnz != "") ? 1 : 0;
     illuminate(from) {

@@ -1,7 +1,8 @@
 /* shadowspot: spotlight whose light is stopped where the shadow map says
  * something lies between it and the surface. samples, width and blur go to
  * shadow(); bias < 0 takes Attribute "shadow" "bias",
- * else Option "shadow" "bias". shadowname "raytrace" traces the shadow
+ * else Option "shadow" "bias" (or the range
+ * "bias0" to "bias1"). shadowname "raytrace" traces the shadow
  * instead: samples rays in a cone of half-angle blur (radians; one ray
  * when blur is 0), starting bias along the way when bias >= 0, else the
  * primitive's Attribute "trace" "bias". */
@@ -15,9 +16,13 @@ light shadowspot(float intensity = 1; color lightcolor = 1;
                  float bias = -1;)
 {
     uniform vector A = (to - from) / length(to - from);
-    uniform float b = bias;
-    if (b < 0 && attribute("shadow:bias", b) == 0)
+    uniform float b = bias, b1 = -1;
+    if (b < 0 && attribute("shadow:bias", b) == 0) {
         option("shadow:bias", b);
+        option("shadow:bias1", b1); /* a range from b to b1 (PRMan 3, Aqsis) */
+    }
+    if (b1 < 0)
+        b1 = b;
     uniform float traced = (shadowname == "raytrace" || shadowname == "shadow") ? 1 : 0;
     uniform float rays = blur > 0 ? samples : 1;
     illuminate(from, A, coneangle) {
@@ -31,7 +36,7 @@ light shadowspot(float intensity = 1; color lightcolor = 1;
                 atten *= 1 - shadow(shadowname, Ps, "samples", rays, "blur", blur);
         } else if (shadowname != "")
             atten *= 1 - shadow(shadowname, Ps, "samples", samples, "swidth", width, "twidth", width,
-                                "blur", blur, "bias", b);
+                                "blur", blur, "bias", b, "bias1", b1);
         Cl = atten * intensity * lightcolor;
     }
 }

@@ -147,6 +147,7 @@ pub fn texture_cache(frame: &Frame) -> sheen_tex::TextureCache {
         memory: frame.options.texture_memory as usize * 1024,
         search_path: frame.options.search_paths.get("texture").to_string(),
         shadow_bias: frame.options.shadow_bias,
+        shadow_bias1: frame.options.shadow_bias1,
     })
 }
 

@@ -68,6 +68,8 @@ const KNOWN: &[(&str, &str, &str)] = &[
     ("cull", "hidden", "integer"),
     ("light", "shadows", "string"),
     ("shadow", "bias", "float"),
+    ("shadow", "bias0", "float"),
+    ("shadow", "bias1", "float"),
     ("display", "quantize", "float[4]"),
     ("display", "dither", "float"),
     ("display", "compression", "string"),

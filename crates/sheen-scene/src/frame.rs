@@ -157,8 +157,12 @@ pub struct Options {
     pub imager: Option<Arc<ShaderInstance>>,
     /// `RelativeDetail`.
     pub relative_detail: f32,
-    /// `Option "shadow" "bias"`.
+    /// `Option "shadow" "bias"`, or `"bias0"`: the depth offset of a
+    /// `shadow()` lookup that names none, or the low end of its range.
     pub shadow_bias: f32,
+    /// `Option "shadow" "bias1"` (PRMan 3's and Aqsis's): the high end of
+    /// a range each depth sample takes its offset from; `None` is no range.
+    pub shadow_bias1: Option<f32>,
     /// `Option "limits" "texturememory"` in KB.
     pub texture_memory: u32,
     /// `Option "limits" "loopiterations"`: the most loop iterations one
@@ -228,6 +232,7 @@ impl Default for Options {
             imager: None,
             relative_detail: 1.0,
             shadow_bias: 0.0,
+            shadow_bias1: None,
             texture_memory: 256 * 1024,
             loop_iterations: DEFAULT_LOOP_ITERATIONS,
             user: vec![],
@@ -257,6 +262,9 @@ impl Options {
             ("Hider".to_string(), ParamValue::Strings(vec!["hidden".to_string()])),
             ("shadow:bias".to_string(), f(&[self.shadow_bias])),
         ];
+        if let Some(high) = self.shadow_bias1 {
+            q.push(("shadow:bias1".to_string(), f(&[high])));
+        }
         if let Some((fstop, focal, distance)) = self.depth_of_field {
             q.push(("DepthOfField".to_string(), f(&[fstop, focal, distance])));
         } else {

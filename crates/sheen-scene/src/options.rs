@@ -151,7 +151,18 @@ impl Scene<'_> {
                         "a colour with components from 0 to 1",
                     )
                 }
-                ("shadow", "bias") => set(&mut o.shadow_bias, one_number(), "one number"),
+                ("shadow", "bias") => {
+                    o.shadow_bias1 = None;
+                    set(&mut o.shadow_bias, one_number(), "one number")
+                }
+                // PRMan 3's and Aqsis's range: each depth sample's offset
+                // lies between bias0 and bias1, which softens acne.
+                ("shadow", "bias0") => set(&mut o.shadow_bias, one_number(), "one number"),
+                ("shadow", "bias1") => {
+                    let high = one_number();
+                    o.shadow_bias1 = high.or(o.shadow_bias1);
+                    high.is_none().then_some("one number")
+                }
                 _ => {
                     let key = format!("{name}:{}", p.name);
                     match user_value(p) {

@@ -26,13 +26,17 @@ pub struct CacheOptions {
     /// Directories searched for a relative texture name, separated by `:`
     /// or `;`; `@` (or nothing) is the current directory.
     pub search_path: String,
-    /// `shadow()`'s bias when a call gives none (`Option "shadow" "bias"`).
+    /// `shadow()`'s bias when a call gives none (`Option "shadow" "bias"`
+    /// or `"bias0"`).
     pub shadow_bias: f32,
+    /// With it, each depth sample's bias lies between `shadow_bias` and
+    /// this (`Option "shadow" "bias1"`).
+    pub shadow_bias1: Option<f32>,
 }
 
 impl Default for CacheOptions {
     fn default() -> CacheOptions {
-        CacheOptions { memory: 256 << 20, search_path: "@".into(), shadow_bias: 0.0 }
+        CacheOptions { memory: 256 << 20, search_path: "@".into(), shadow_bias: 0.0, shadow_bias1: None }
     }
 }
 

@@ -57,8 +57,12 @@ pub struct LookupOptions {
     pub samples: f32,
     /// Blend the two nearest mip levels.
     pub lerp: bool,
-    /// Depth offset for shadows; `None` takes the cache's default.
+    /// Depth offset for shadows (`"bias"`, `"bias0"`); `None` takes the
+    /// cache's default.
     pub bias: Option<f32>,
+    /// With it, each depth sample's offset lies between `bias` and this
+    /// (`"bias1"`; `bias` alone is 0 then).
+    pub bias1: Option<f32>,
 }
 
 impl Default for LookupOptions {
@@ -73,6 +77,7 @@ impl Default for LookupOptions {
             samples: 0.0,
             lerp: true,
             bias: None,
+            bias1: None,
         }
     }
 }
@@ -248,7 +253,15 @@ impl Sampler<'_> {
         }
         let (w, h) = meta.levels[0];
         let a = axes(&fp, o, w as f32, h as f32);
-        let bias = o.bias.unwrap_or(self.cache.options().shadow_bias);
+        // A bias range (PRMan 3's and Aqsis's bias0 and bias1) gives each
+        // depth sample its own offset within it.
+        let (low, high) = if o.bias.is_some() || o.bias1.is_some() {
+            let low = o.bias.unwrap_or(0.0);
+            (low, o.bias1.unwrap_or(low))
+        } else {
+            let c = self.cache.options();
+            (c.shadow_bias, c.shadow_bias1.unwrap_or(c.shadow_bias))
+        };
         let (cx, cy) = (fp.s * w as f32, fp.t * h as f32);
         let n = if a.major < 1e-3 { 1 } else { o.samples() };
         let nx = (n as f32).sqrt().ceil() as usize;
@@ -268,6 +281,8 @@ impl Sampler<'_> {
             }
             z[0] = 0.0;
             self.add_texel(0, 0, x as u32, y as u32, 1.0, 0, &mut z);
+            let bias =
+                if high == low { low } else { low + (high - low) * jitter(seed ^ 0x5BD1_E995, k as u32).0 };
             if depth > z[0] / meta.sample.scale() + bias {
                 shadowed += 1;
             }

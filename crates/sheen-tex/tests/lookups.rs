@@ -372,6 +372,48 @@ fn bias_removes_self_shadowing() {
     std::fs::remove_dir_all(d).unwrap();
 }
 
+#[test]
+fn a_bias_range_gives_each_depth_sample_its_own_offset() {
+    // An occluder at depth 1 over the whole map, the receiver at depth 1.5:
+    // a depth sample is shadowed when its bias is under 0.5. With PRMan 3's
+    // and Aqsis's range (bias0, bias1) each sample's bias is uniform in it,
+    // so [0, 1] shadows half the samples, [0.6, 1] none, [0, 0.4] all; a
+    // range given to the cache (Option "shadow" "bias0"/"bias1") is the
+    // same, and a call's own "bias" replaces it.
+    let n = 32;
+    let (_, opened, d) = shadow_map("shadow-bias-range", n, |_, _| 1.0);
+    let path = d.join("s.shd");
+    let mean = |cache: &TextureCache, o: &LookupOptions| {
+        let tex = cache.open(path.to_str().unwrap());
+        let mut s = cache.sampler(tex.texture().unwrap());
+        let texel = 2.0 / n as f32;
+        let v: Vec<f32> = (0..400)
+            .map(|k| {
+                let (x, y) = (rand(2 * k) * 1.6 - 0.8, rand(2 * k + 1) * 1.6 - 0.8);
+                let p = |dx: f32, dy: f32| Vec3::new(x + dx, y + dy, 1.5);
+                s.shadow(&[p(0.0, 0.0), p(texel, 0.0), p(0.0, texel), p(texel, texel)], o, k)
+            })
+            .collect();
+        spread(&v).0
+    };
+    drop(opened);
+    let plain = TextureCache::new(CacheOptions::default());
+    let range =
+        |low: f32, high: f32| LookupOptions { bias: Some(low), bias1: Some(high), ..Default::default() };
+    let half = mean(&plain, &range(0.0, 1.0));
+    assert!((half - 0.5).abs() < 0.03, "{half}");
+    assert_eq!(mean(&plain, &range(0.6, 1.0)), 0.0);
+    assert_eq!(mean(&plain, &range(0.0, 0.4)), 1.0);
+    // bias1 alone: from 0 to it.
+    let upto = mean(&plain, &LookupOptions { bias1: Some(1.0), ..Default::default() });
+    assert_eq!(upto, half);
+    let options =
+        TextureCache::new(CacheOptions { shadow_bias: 0.0, shadow_bias1: Some(1.0), ..Default::default() });
+    assert_eq!(mean(&options, &LookupOptions::default()), half);
+    assert_eq!(mean(&options, &LookupOptions { bias: Some(0.6), ..Default::default() }), 0.0);
+    std::fs::remove_dir_all(d).unwrap();
+}
+
 /// A 16384×16384 RGBA texture at 8 bits: 1 GB at level 0, 1.33 GB with its
 /// levels, never on disk: each texel is a hash of its place.
 struct Huge;

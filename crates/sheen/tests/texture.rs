@@ -314,6 +314,73 @@ fn bias_removes_self_shadowing_acne() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// PRMan 3's and Aqsis's `Option "shadow" "bias0"`/`"bias1"` (the
+/// RenderMan Companion's scenes set them): each depth sample's bias lies in
+/// the range, so [0.05, 0.1] removes the tilted floor's acne as a bias of
+/// 0.05 does, and [0, 0.05] leaves less of it than no bias; a light calling
+/// `shadow()` with nothing but the map (the Companion's `shadowspot`) gets
+/// the range too.
+#[test]
+fn option_shadow_bias0_and_bias1_are_a_range_of_biases() {
+    let dir = scratch("bias-range");
+    let geometry =
+        "AttributeBegin\nRotate 30 0 0 1\nPolygon \"P\" [-3 0 -3  3 0 -3  3 0 3  -3 0 3]\nAttributeEnd\n";
+    let light = "\"shadowname\" [\"light.shd\"]";
+    let frames = [
+        ("none.tif", light),
+        ("range.tif", light),
+        ("low.tif", light),
+        ("bare.tif", "BARE"),
+        ("bare_lit.tif", "BARELIT"),
+        ("lit.tif", ""),
+    ];
+    let spot = "LightSource \"shadowspot\" 1 \"from\" [0 10 0] \"to\" [0 0 0] \"intensity\" [100] ";
+    let range = "Option \"shadow\" \"bias0\" [0.05] \"bias1\" [0.1]\n";
+    let rib = shadow_scene(geometry, &frames)
+        .replacen("FrameBegin 3\n", &format!("FrameBegin 3\n{range}"), 1)
+        .replacen("FrameBegin 4\n", "FrameBegin 4\nOption \"shadow\" \"bias1\" [0.05]\n", 1)
+        .replacen("FrameBegin 5\n", &format!("FrameBegin 5\n{range}"), 1)
+        .replacen(&format!("{spot}BARELIT"), "LightSource \"bareshadow\" 1 \"map\" [\"\"]", 1)
+        .replacen(&format!("{spot}BARE"), "LightSource \"bareshadow\" 1", 1);
+    // The Companion's shadowspot (listing 12.5's), reduced: shadow() given
+    // nothing but the map.
+    std::fs::write(
+        dir.join("bareshadow.sl"),
+        "light bareshadow(string map = \"light.shd\") {\n\
+         illuminate(point \"shader\" (0, 10, 0)) {\n\
+         Cl = 100 / (L . L);\n\
+         if (map != \"\") Cl *= 1 - shadow(map, Ps);\n\
+         } }\n",
+    )
+    .unwrap();
+    render(&dir, &rib);
+    let dark = |name: &str, lit: &str| {
+        let (img, lit) = (floats(&dir, name), floats(&dir, lit));
+        let pixels: Vec<(u32, u32)> = (40..160).flat_map(|y| (40..160).map(move |x| (x, y))).collect();
+        pixels.iter().filter(|&&(x, y)| img.get(x, y, 0) < 0.99 * lit.get(x, y, 0)).count() as f32
+            / pixels.len() as f32
+    };
+    // The light lost to acne, over the same pixels.
+    let lost = |name: &str| {
+        let (img, lit) = (floats(&dir, name), floats(&dir, "lit.tif"));
+        let (mut got, mut all) = (0.0, 0.0);
+        for y in 40..160 {
+            for x in 40..160 {
+                got += img.get(x, y, 0);
+                all += lit.get(x, y, 0);
+            }
+        }
+        1.0 - got / all
+    };
+    let (acne, low) = (lost("none.tif"), lost("low.tif"));
+    eprintln!("light lost to acne: {:.1}% without bias, {:.1}% with bias in [0, 0.05]", acne * 100.0, low * 100.0);
+    assert!(dark("none.tif", "lit.tif") > 0.1);
+    assert_eq!(dark("range.tif", "lit.tif"), 0.0);
+    assert_eq!(dark("bare.tif", "bare_lit.tif"), 0.0);
+    assert!(low > 0.0 && low < 0.8 * acne, "{low} vs {acne}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// `depthfilter "midpoint"` maps, lit with no bias at all: a floor alone
 /// under the light (tilted 30°, where a "min" map covers it in acne) has
 /// nothing to be midway to and is lit everywhere; under a sphere, the

@@ -72,6 +72,8 @@ struct Params<'a> {
     samples: Option<f32>,
     lerp: Option<f32>,
     bias: Option<F<'a>>,
+    /// `"bias1"`: the high end of a bias range (`"bias0"` is its low end).
+    bias1: Option<F<'a>>,
 }
 
 impl Params<'_> {
@@ -90,6 +92,7 @@ impl Params<'_> {
             samples: self.samples.unwrap_or(d.samples),
             lerp: self.lerp.map(|v| v != 0.0).unwrap_or(d.lerp),
             bias: self.bias.map(|b| b.at(i)),
+            bias1: self.bias1.map(|b| b.at(i)),
         }
     }
 }
@@ -114,7 +117,8 @@ fn split<'a>(rf: &'a RegFile, args: &'a [Reg], implicit: usize) -> Call<'a> {
             "fill" => params.fill = uniform(),
             "samples" => params.samples = uniform(),
             "lerp" => params.lerp = uniform(),
-            "bias" => params.bias = Some(value()),
+            "bias" | "bias0" => params.bias = Some(value()),
+            "bias1" => params.bias1 = Some(value()),
             _ => {}
         }
     }
