@@ -385,7 +385,7 @@ def summarize(results, out):
         if ok and len(diff.split()) < 4:
             diff = image_diff(out, tag, img) or diff
         mean = float(diff.split()[0]) if diff[0].isdigit() else float('inf')
-        mean8 = float(diff.split()[3]) if len(diff.split()) >= 4 else float('inf')
+        mean8 = float(diff.split()[3]) if diff[0].isdigit() and len(diff.split()) >= 4 else float('inf')
         was_ok, worst, worst8, errs = scenes.get(tag, (True, 0.0, 0.0, 0))
         scenes[tag] = (was_ok and ok, max(worst, mean), max(worst8, mean8), max(errs, int(aq_errors)))
     both = {t: v for t, v in scenes.items() if v[0]}
