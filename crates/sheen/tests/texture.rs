@@ -373,7 +373,11 @@ fn option_shadow_bias0_and_bias1_are_a_range_of_biases() {
         1.0 - got / all
     };
     let (acne, low) = (lost("none.tif"), lost("low.tif"));
-    eprintln!("light lost to acne: {:.1}% without bias, {:.1}% with bias in [0, 0.05]", acne * 100.0, low * 100.0);
+    eprintln!(
+        "light lost to acne: {:.1}% without bias, {:.1}% with bias in [0, 0.05]",
+        acne * 100.0,
+        low * 100.0
+    );
     assert!(dark("none.tif", "lit.tif") > 0.1);
     assert_eq!(dark("range.tif", "lit.tif"), 0.0);
     assert_eq!(dark("bare.tif", "bare_lit.tif"), 0.0);
