@@ -251,6 +251,26 @@ impl SampleRegion {
     /// being permutations drawn from the pixel. Each value is written once,
     /// straight into the lanes of both orders.
     pub(super) fn set_times_and_lens(&mut self, shutter: Option<(f32, f32)>, lens: bool) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: this processor has AVX2.
+            return unsafe { self.set_times_and_lens_avx2(shutter, lens) };
+        }
+        self.set_times_and_lens_here(shutter, lens)
+    }
+
+    /// [`SampleRegion::set_times_and_lens`] compiled for AVX2: the hashes
+    /// of the permutations' draws and of the jitters, eight at a time
+    /// (SSE2 has no 32-bit multiply to vectorise them with). Integer
+    /// arithmetic and the same float operations, so the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn set_times_and_lens_avx2(&mut self, shutter: Option<(f32, f32)>, lens: bool) {
+        self.set_times_and_lens_here(shutter, lens)
+    }
+
+    #[inline(always)]
+    fn set_times_and_lens_here(&mut self, shutter: Option<(f32, f32)>, lens: bool) {
         let n = self.len();
         let (xs, ys) = (self.xs, self.ys);
         let count = (xs * ys) as usize;
@@ -578,6 +598,7 @@ pub(super) struct Cells {
 }
 
 /// A permutation of 0..n drawn from `seed` (Fisher–Yates).
+#[inline(always)]
 fn permutation(out: &mut [u32], seed: u32, draws: &mut Draws) {
     // The draws first, all at once (a loop that vectorises), then the swaps.
     for ((j, &first), &slots) in draws.j.iter_mut().zip(&draws.firsts).zip(&draws.slots) {
@@ -619,6 +640,7 @@ fn permutation_firsts(count: usize) -> Vec<u32> {
 
 /// The unit square mapped onto the unit disc keeping strata compact
 /// (Shirley and Chiu's concentric map).
+#[inline(always)]
 fn concentric_disc(u: f32, v: f32) -> [f32; 2] {
     let (a, b) = (2.0 * u - 1.0, 2.0 * v - 1.0);
     if a == 0.0 && b == 0.0 {
