@@ -1046,6 +1046,18 @@ impl BucketSampler {
         key: u64,
         grid: &ShadedGrid,
     ) {
+        let pixels = (px0, py0, px1, py1);
+        if let Some(sweep) = sweep {
+            // The stand-in lies within the box (but for rounding, which
+            // its slack covers).
+            let args = (s, pixels, z_near, sweep, motion, corners, key, grid);
+            return match sweep.kind(&self.region.in_stratum) {
+                (true, true) => self.sweep_stratum::<true, true>(args),
+                (true, false) => self.sweep_stratum::<true, false>(args),
+                (false, true) => self.sweep_stratum::<false, true>(args),
+                (false, false) => self.sweep_stratum::<false, false>(args),
+            };
+        }
         let (width, stride) = ((px1 - px0) as usize + 1, self.region.pixels().width() as usize);
         let mut row = self.region.stratum_offset(s, px0, py0);
         for _ in py0..=py1 {
@@ -1059,14 +1071,48 @@ impl BucketSampler {
                 if live == 0 {
                     continue;
                 }
+                // The exact kernel needs the box.
                 let samples = &self.region.in_stratum;
-                // The stand-in lies within the box (but for rounding,
-                // which its slack covers); the exact kernel needs it.
-                let covered = match sweep {
-                    Some(sweep) => sweep.may_cover(samples, start, live),
-                    None => motion.covering(samples, start, live & in_box(samples, start, end, bounds)),
-                };
+                let covered = motion.covering(samples, start, live & in_box(samples, start, end, bounds));
                 self.sample_covered(covered, start, Order::Time, motion, corners, key, grid);
+            }
+        }
+    }
+
+    /// [`BucketSampler::sample_stratum`] through a stand-in, its kernel's
+    /// instance (moving, through a lens) picked once for the stratum.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn sweep_stratum<const MOVING: bool, const LENS: bool>(
+        &mut self,
+        (s, (px0, py0, px1, py1), z_near, sweep, motion, corners, key, grid): (
+            usize,
+            (i32, i32, i32, i32),
+            f32,
+            &Sweep,
+            &Motion,
+            [usize; 4],
+            u64,
+            &ShadedGrid,
+        ),
+    ) {
+        let (width, stride) = ((px1 - px0) as usize + 1, self.region.pixels().width() as usize);
+        let mut row = self.region.stratum_offset(s, px0, py0);
+        for _ in py0..=py1 {
+            let (mut start, end) = (row, row + width);
+            row += stride;
+            while start < end {
+                let mut live = lanes_before(start, end);
+                if !self.all_depths {
+                    live &= not_nearer(&self.opaque_z_by_time, start, z_near);
+                }
+                if live != 0 {
+                    let covered = sweep.may_cover_lanes::<MOVING, LENS>(&self.region.in_stratum, start, live);
+                    if covered != 0 {
+                        self.sample_covered(covered, start, Order::Time, motion, corners, key, grid);
+                    }
+                }
+                start += LANES;
             }
         }
     }
@@ -1772,6 +1818,8 @@ struct Sweep {
     edges: Option<[[f32; 4]; 4]>,
 }
 
+type Lanes = [f32; LANES];
+
 impl Sweep {
     /// `None` where the stand-in could be wrong: corners before the near
     /// plane (the exact test shifts them by the lens without bound) or
@@ -1852,6 +1900,16 @@ impl Sweep {
         }
     }
 
+    /// Which instance of [`Sweep::may_cover_lanes`] serves the samples
+    /// `lanes`: (moving, through a lens).
+    #[inline(always)]
+    fn kind(&self, lanes: &SampleLanes) -> (bool, bool) {
+        (!(lanes.t.is_empty() || self.per_time == 0.0), !lanes.lens_x.is_empty())
+    }
+
+    /// [`Sweep::may_cover`] for samples of the kind [`Sweep::kind`] says.
+    /// The box first, over all lanes; the edges only when a live sample
+    /// is in it (most blocks have none).
     #[inline(always)]
     fn may_cover_lanes<const MOVING: bool, const LENS: bool>(
         &self,
@@ -1859,35 +1917,44 @@ impl Sweep {
         start: usize,
         live: u32,
     ) -> u32 {
-        let lane = |v: &[f32]| -> [f32; LANES] { v[start..start + LANES].try_into().unwrap() };
+        let lane = |v: &[f32]| -> Lanes { v[start..start + LANES].try_into().unwrap() };
         let (x, y) = (lane(&lanes.x), lane(&lanes.y));
         let t = if MOVING { lane(&lanes.t) } else { [0.0; LANES] };
         let (lx, ly) =
             if LENS { (lane(&lanes.lens_x), lane(&lanes.lens_y)) } else { ([0.0; LANES], [0.0; LANES]) };
+        let (mut ux, mut uy, mut gx, mut gy) = ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
         let mut bits = 0;
         for k in 0..LANES {
             let f = if MOVING { ((t[k] - self.t0) * self.per_time).clamp(0.0, 1.0) } else { 0.0 };
-            let (mut ux, mut uy) = (x[k] - self.motion[0] * f, y[k] - self.motion[1] * f);
-            let (mut gx, mut gy) = (self.grow[0], self.grow[1]);
+            (ux[k], uy[k]) = (x[k] - self.motion[0] * f, y[k] - self.motion[1] * f);
+            (gx[k], gy[k]) = (self.grow[0], self.grow[1]);
             if LENS {
-                ux -= lx[k] * self.lens_mid[0];
-                uy -= ly[k] * self.lens_mid[1];
-                gx += lx[k].abs() * self.lens_half[0];
-                gy += ly[k].abs() * self.lens_half[1];
+                ux[k] -= lx[k] * self.lens_mid[0];
+                uy[k] -= ly[k] * self.lens_mid[1];
+                gx[k] += lx[k].abs() * self.lens_half[0];
+                gy[k] += ly[k].abs() * self.lens_half[1];
             }
-            let mut inside = (ux >= self.lo[0] - gx)
-                & (ux <= self.hi[0] + gx)
-                & (uy >= self.lo[1] - gy)
-                & (uy <= self.hi[1] + gy);
-            if let Some(edges) = &self.edges {
-                for &[sx, sy, dx, dy] in edges {
-                    let e = dx * (uy - sy) - dy * (ux - sx);
-                    inside &= e >= -(dy.abs() * gx + dx.abs() * gy);
-                }
-            }
+            let inside = (ux[k] >= self.lo[0] - gx[k])
+                & (ux[k] <= self.hi[0] + gx[k])
+                & (uy[k] >= self.lo[1] - gy[k])
+                & (uy[k] <= self.hi[1] + gy[k]);
             bits |= (inside as u32) << k;
         }
-        bits & live
+        let bits = bits & live;
+        let Some(edges) = &self.edges else { return bits };
+        if bits == 0 {
+            return 0;
+        }
+        let mut inside = 0;
+        for k in 0..LANES {
+            let mut on = true;
+            for &[sx, sy, dx, dy] in edges {
+                let e = dx * (uy[k] - sy) - dy * (ux[k] - sx);
+                on &= e >= -(dy.abs() * gx[k] + dx.abs() * gy[k]);
+            }
+            inside |= (on as u32) << k;
+        }
+        inside & bits
     }
 }
 
