@@ -12,7 +12,14 @@
 #   2. as a 10-frame sequence (one task a frame), one task of which is
 #      killed mid-render and requeued (`scontrol requeue`: what Slurm does
 #      to a task whose node fails, as the job's --requeue allows): every
-#      frame must still be byte for byte the whole render's.
+#      frame must still be byte for byte the whole render's;
+#   3. as 4 tiles whose output directory appears only after their first
+#      attempts failed: the tasks requeue themselves and the stitched frame
+#      is still byte for byte the whole render's;
+#   4. as 4 tiles one of which fails on every attempt: its log and `sheen
+#      farm status` say which tile failed for good, and nothing is stitched.
+# It also checks that no task compiled a shader (the farm's shared cache is
+# as `submit` left it).
 # It also prints the wall times on the cluster (16 tiles and a stitch
 # against one task rendering the whole frame) for the README.
 #
@@ -93,7 +100,7 @@ SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$SOCKET
+AuthInfo=socket=$SOCKET,cred_expire=5
 StateSaveLocation=$T/state
 SlurmdSpoolDir=$T/spool/%n
 SlurmctldPidFile=$T/slurmctld.pid
@@ -186,6 +193,8 @@ echo "$out"
 render_id=$(echo "$out" | sed -n 's/^submitted job \([0-9]*\):.*/\1/p')
 stitch_id=$(echo "$out" | sed -n 's/.*then stitch job \([0-9]*\).*/\1/p')
 [ -n "$render_id" ] && [ -n "$stitch_id" ] || { say "FAILED: no job ids in: $out"; exit 1; }
+cache_before=$(ls -l --time-style=+%s.%N tiles.farm/shaders)
+[ -n "$(ls tiles.farm/shaders)" ] || { say "FAILED: submit compiled nothing into the farm's shader cache"; exit 1; }
 wait_jobs "$render_id,$stitch_id" 300
 tiles_wall=$(awk "BEGIN { printf \"%.1f\", $(date +%s.%N) - $start }")
 "$SHEEN" farm status tiles.farm
@@ -194,7 +203,11 @@ if ! cmp -s spheres.tif whole.tif; then
     ls -l tiles.farm/logs tiles.farm/state; tail -n 5 tiles.farm/logs/* || true
     exit 1
 fi
-say "16 tiles stitched: byte for byte the whole render (${tiles_wall}s on the cluster)"
+if [ "$(ls -l --time-style=+%s.%N tiles.farm/shaders)" != "$cache_before" ]; then
+    say "FAILED: a task compiled a shader instead of taking it from the farm's cache"
+    exit 1
+fi
+say "16 tiles stitched: byte for byte the whole render (${tiles_wall}s on the cluster); no task compiled a shader"
 
 # One task rendering the whole frame, for comparison.
 mv spheres.tif stitched.tif
@@ -250,27 +263,64 @@ if ! scontrol show job "${seq_id}_5" | grep -q 'Restarts=[1-9]'; then
 fi
 say "10 frames, one requeued mid-render: every frame byte for byte the whole render"
 
-# --- 3. A task that fails for good --------------------------------------------
-# Tile 2's file cannot be written (a directory stands in its place): its
-# task fails, says which tile and frame, the stitch never runs.
+# --- 3. Tasks that fail and are retried ---------------------------------------
+# The tiles' directory is not there when the tasks first run (an output
+# location a node cannot write yet: a mount not up, a directory still to be
+# made): their tiles cannot be written, each task fails and requeues itself
+# (scontrol requeue, --retries 2 by default); once the directory is there
+# the retries succeed and the stitched frame is still byte for byte the
+# whole render's. Slurm starts a requeued task after its requeue delay
+# (cred_expire=5 in this slurm.conf; 120 s by default).
 sed 's/"spheres.tif"/"small.tif"/; s/^Format .*/Format 64 36 1/' spheres.rib >small.rib
+sed 's/"small.tif"/"late\/small.tif"/' small.rib >late.rib
+mkdir late
+"$SHEEN" render -q late.rib
+mv late/small.tif small_whole.tif
+rmdir late
+out=$("$SHEEN" farm submit late.rib --tiles 2x2 --dir late.farm)
+late_id=$(echo "$out" | sed -n 's/^submitted job \([0-9]*\):.*/\1/p')
+late_stitch=$(echo "$out" | sed -n 's/.*then stitch job \([0-9]*\).*/\1/p')
+seen=""
+for _ in $(seq 300); do
+    if grep -qs "requeueing it" late.farm/logs/render-"${late_id}"_*.log; then seen=1; break; fi
+    sleep 0.1
+done
+[ -n "$seen" ] || { say "FAILED: no task of the late job failed and requeued itself"; tail -n 5 late.farm/logs/* || true; exit 1; }
+mkdir late
+wait_jobs "$late_id,$late_stitch" 120
+status=$("$SHEEN" farm status late.farm 2>&1 || true)
+echo "$status"
+cmp -s late/small.tif small_whole.tif || { say "FAILED: the frame stitched after retries differs from the whole render"; exit 1; }
+retried=$(grep -l "requeueing it" late.farm/logs/render-"${late_id}"_*.log | wc -l)
+grep -q "failed and was requeued (attempt 1 exit status 1); now done" <<<"$status" \
+    || { say "FAILED: sheen farm status does not say which tasks were retried"; exit 1; }
+say "$retried of 4 tasks failed once, were requeued and succeeded; the stitched frame is byte for byte the whole render"
+
+# --- 4. A task that fails for good --------------------------------------------
+# Tile 2's file cannot be written (a directory stands in its place): its
+# task fails on every attempt (--retries 1: two attempts), then says which
+# tile and frame failed for good; the stitch never runs.
 mkdir small.tif.tile2of4.sheentile
-out=$("$SHEEN" farm submit small.rib --tiles 2x2 --dir small.farm)
+out=$("$SHEEN" farm submit small.rib --tiles 2x2 --dir small.farm --retries 1)
 fail_id=$(echo "$out" | sed -n 's/^submitted job \([0-9]*\):.*/\1/p')
 fail_stitch=$(echo "$out" | sed -n 's/.*then stitch job \([0-9]*\).*/\1/p')
 wait_jobs "$fail_id,$fail_stitch" 120
 status=$("$SHEEN" farm status small.farm 2>&1 || true)
 echo "$status"
-expected="  task 2 (frame (unnumbered), tile 2 of 2x2) failed with exit status 1; its log: $(realpath small.farm)/logs/render-${fail_id}_2.log"
+log="small.farm/logs/render-${fail_id}_2.log"
+expected="  task 2 (tile 2 of 2x2) failed for good with exit status 1 after 2 attempts; its log: $(realpath small.farm)/logs/render-${fail_id}_2.log"
 if ! grep -qxF "$expected" <<<"$status"; then
     say "FAILED: status does not name the failed tile; expected: $expected"
     exit 1
 fi
-if ! grep -q "sheen farm: task 2 (frame (unnumbered), tile 2 of 2x2) failed with exit status 1" "small.farm/logs/render-${fail_id}_2.log"; then
-    say "FAILED: the task's log does not name the failed tile"
-    cat "small.farm/logs/render-${fail_id}_2.log"
-    exit 1
-fi
+for line in "sheen farm: task 2 (tile 2 of 2x2) failed with exit status 1 on attempt 1; requeueing it" \
+    "sheen farm: task 2 (tile 2 of 2x2) failed for good with exit status 1 after 2 attempt(s)"; do
+    if ! grep -qF "$line" "$log"; then
+        say "FAILED: the task's log does not say: $line"
+        cat "$log"
+        exit 1
+    fi
+done
 [ ! -e small.tif ] || { say "FAILED: a frame was stitched from a partial set of tiles"; exit 1; }
-say "a task that fails for good is named in its log and in sheen farm status; no frame is stitched"
+say "a task that fails for good is retried, then named in its log and in sheen farm status; no frame is stitched"
 say "PASSED (tiles ${tiles_wall}s, one task ${whole_wall}s of wall time on this one-node cluster)"

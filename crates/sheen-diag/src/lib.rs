@@ -13,6 +13,7 @@ use codespan_reporting::files::{self, Files};
 use codespan_reporting::term;
 use std::fmt;
 use std::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, RwLock};
 
 /// Identifies one file in a [`SourceMap`].
@@ -51,6 +52,10 @@ impl Span {
 pub struct SourceFile {
     pub name: String,
     pub text: String,
+    /// [`fingerprint`] of the bytes the file was registered from (before
+    /// any lossy conversion to text), when the map keeps them (see
+    /// [`SourceMap::keep_fingerprints`]).
+    pub fingerprint: Option<u64>,
     line_starts: Vec<usize>,
     /// Per line: whether it is all ASCII, so that its columns are byte
     /// counts (a diagnostic on a line of a million characters costs no
@@ -67,7 +72,7 @@ impl SourceFile {
                 text.as_bytes()[line_starts[i]..end].is_ascii()
             })
             .collect();
-        SourceFile { name, text, line_starts, ascii_lines }
+        SourceFile { name, text, fingerprint: None, line_starts, ascii_lines }
     }
 
     /// The 0-based line of byte offset `pos`.
@@ -121,11 +126,24 @@ fn line_starts(text: &str) -> Vec<usize> {
     v
 }
 
+/// FNV-1a over bytes: tells apart files whose contents differ (not a
+/// defence against anyone forging one).
+pub fn fingerprint(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
 /// Every file Sheen has read in this run, shared between threads. Files are
 /// only ever added, so a [`FileId`] stays valid for the whole run.
 #[derive(Default, Debug)]
 pub struct SourceMap {
     files: RwLock<Vec<Arc<SourceFile>>>,
+    /// Whether each file's [`fingerprint`] is taken as it is registered.
+    fingerprints: AtomicBool,
 }
 
 impl SourceMap {
@@ -133,21 +151,48 @@ impl SourceMap {
         SourceMap::default()
     }
 
+    /// From now on, fingerprint every file as it is registered, so that a
+    /// render can record exactly what it read (a farm's tiles and frames
+    /// do). Off by default: an ordinary render does not pay for it.
+    pub fn keep_fingerprints(&self) {
+        self.fingerprints.store(true, Ordering::Relaxed);
+    }
+
     /// Registers a file's text under a display name.
     pub fn add(&self, name: impl Into<String>, text: impl Into<String>) -> FileId {
+        let text = text.into();
+        let raw = self.fingerprints.load(Ordering::Relaxed).then(|| fingerprint(text.as_bytes()));
+        self.push(name.into(), text, raw)
+    }
+
+    /// Registers `text` made from the bytes `raw` by a lossy conversion
+    /// (binary RIB with one character per byte): its fingerprint is of
+    /// `raw`, so a change the text cannot show still tells the files apart.
+    pub fn add_converted(&self, name: impl Into<String>, text: String, raw: &[u8]) -> FileId {
+        let raw = self.fingerprints.load(Ordering::Relaxed).then(|| fingerprint(raw));
+        self.push(name.into(), text, raw)
+    }
+
+    fn push(&self, name: String, text: String, fingerprint: Option<u64>) -> FileId {
+        let file = SourceFile { fingerprint, ..SourceFile::new(name, text) };
         let mut files = self.files.write().unwrap_or_else(|e| e.into_inner());
-        files.push(Arc::new(SourceFile::new(name.into(), text.into())));
+        files.push(Arc::new(file));
         FileId(files.len() as u32 - 1)
     }
 
     /// Registers bytes that should be text; invalid UTF-8 is replaced so that
     /// binary junk still gets positions and messages.
     pub fn add_bytes(&self, name: impl Into<String>, bytes: &[u8]) -> FileId {
-        self.add(name, String::from_utf8_lossy(bytes).into_owned())
+        self.add_converted(name, String::from_utf8_lossy(bytes).into_owned(), bytes)
     }
 
     pub fn get(&self, id: FileId) -> Option<Arc<SourceFile>> {
         self.files.read().unwrap_or_else(|e| e.into_inner()).get(id.0 as usize).cloned()
+    }
+
+    /// Every file registered so far, in the order they were.
+    pub fn files(&self) -> Vec<Arc<SourceFile>> {
+        self.files.read().unwrap_or_else(|e| e.into_inner()).clone()
     }
 
     /// `file:line:col` of the start of a span.

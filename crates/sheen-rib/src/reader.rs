@@ -553,12 +553,12 @@ impl Reader {
                 }
                 Err(e) => {
                     let v = e.into_bytes();
-                    (cx.map.add(name, lossy(&v)), Cow::Owned(v), None)
+                    (cx.map.add_converted(name, lossy(&v), &v), Cow::Owned(v), None)
                 }
             },
             Cow::Borrowed(b) => match std::str::from_utf8(b) {
                 Ok(t) => (cx.map.add(name, t), Cow::Borrowed(b), None),
-                Err(_) => (cx.map.add(name, lossy(b)), Cow::Borrowed(b), None),
+                Err(_) => (cx.map.add_converted(name, lossy(b), b), Cow::Borrowed(b), None),
             },
         };
         let text: &[u8] = registered.as_ref().map_or(&kept, |f| f.text.as_bytes());

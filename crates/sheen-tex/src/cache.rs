@@ -290,6 +290,9 @@ pub struct TextureCache {
     opened: Mutex<HashMap<String, Arc<OnceLock<Arc<Opened>>>>>,
     /// Point clouds by name (`clouds.rs`).
     pub(crate) clouds: crate::clouds::CloudTable,
+    /// Every name looked up as a file (texture or point cloud) and the file
+    /// it was found as, `None` when none was: what the render read.
+    files: Mutex<Vec<(String, Option<PathBuf>)>>,
     shards: Vec<Mutex<Shard>>,
     resident: AtomicUsize,
     peak: AtomicUsize,
@@ -304,6 +307,7 @@ impl TextureCache {
             options,
             opened: Mutex::new(HashMap::new()),
             clouds: Default::default(),
+            files: Mutex::default(),
             shards: (0..shards).map(|_| Mutex::new(Shard::new())).collect(),
             resident: AtomicUsize::new(0),
             peak: AtomicUsize::new(0),
@@ -375,8 +379,26 @@ impl TextureCache {
         NEXT.fetch_add(1, Ordering::Relaxed)
     }
 
-    /// The file a name stands for: absolute, or along the search path.
+    /// Every texture and point-cloud name looked up so far, each once and
+    /// sorted, with the file it was found as (`None`: no such file). A
+    /// render split into tiles records these with each tile.
+    pub fn files_read(&self) -> Vec<(String, Option<PathBuf>)> {
+        let mut files = self.files.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        files.sort();
+        files.dedup();
+        files
+    }
+
+    /// The file a name stands for: absolute, or along the search path
+    /// (remembered for [`TextureCache::files_read`]).
     pub fn resolve(&self, name: &str) -> Result<PathBuf, TexError> {
+        let found = self.find(name);
+        let path = found.as_ref().ok().cloned();
+        self.files.lock().unwrap_or_else(|e| e.into_inner()).push((name.to_string(), path));
+        found
+    }
+
+    fn find(&self, name: &str) -> Result<PathBuf, TexError> {
         let path = Path::new(name);
         if path.is_absolute() {
             return if path.is_file() { Ok(path.into()) } else { Err(TexError::new("no such file")) };

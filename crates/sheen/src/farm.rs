@@ -18,7 +18,10 @@
 //! task run again (requeued after a node failure, or by hand) does only
 //! what is not done yet. Each task records its outcome in the farm's
 //! `state/` directory; a task that fails says which frame and tile in its
-//! log, and `status` repeats it.
+//! log, and `status` repeats it. A task that exits non-zero requeues
+//! itself (`scontrol requeue`, what `--requeue` allows) up to `--retries`
+//! times, its log kept across attempts; after that it has failed for good,
+//! named as such in its log and by `status`.
 
 use crate::report::StderrReporter;
 use serde_json::{json, Value};
@@ -41,6 +44,8 @@ pub struct SubmitOptions {
     pub mem_mb: Option<u64>,
     pub partition: Option<String>,
     pub time: Option<String>,
+    /// Times a failed render task is requeued before it fails for good.
+    pub retries: u32,
 }
 
 /// What the scan of the scene learns about one frame.
@@ -105,7 +110,10 @@ struct Plan {
     frames: Vec<FrameInfo>,
     tasks: Vec<Task>,
     cores: u32,
+    /// Why the cores are fewer than the estimate asked for, if they are.
+    cores_note: Option<String>,
     mem_mb: u64,
+    retries: u32,
     env: Vec<(String, String)>,
     job_name: String,
 }
@@ -170,12 +178,17 @@ impl Plan {
         s += &format!("#SBATCH --array=0-{}\n", self.tasks.len() - 1);
         s += &format!("#SBATCH --cpus-per-task={}\n", self.cores);
         s += &format!("#SBATCH --mem={}M\n", self.mem_mb);
-        s += "#SBATCH --requeue\n";
+        s += "#SBATCH --requeue\n#SBATCH --open-mode=append\n";
         s += &format!("#SBATCH --chdir={}\n", path_text(&self.workdir));
         s += &format!("#SBATCH --output={logs}/render-%A_%a.log\n");
         s += "# Written by `sheen farm submit`. Task k renders frame FRAMES[k / PER_FRAME]";
         s += if self.tiling.is_some() { ", tile k % PER_FRAME.\n" } else { ".\n" };
-        s += "# A task run again (--requeue) skips what it already finished (--resume).\n";
+        if let Some(note) = &self.cores_note {
+            s += &format!("# Cores: {note}.\n");
+        }
+        s += "# A task run again (--requeue) skips what it already finished (--resume). One that\n";
+        s += "# fails is requeued up to RETRIES times (Slurm starts it again after its requeue\n";
+        s += "# delay, AuthInfo=cred_expire, 120 s by default); then it has failed for good.\n";
         s += "set -u\n";
         s += &format!(
             "FRAMES=({})\n",
@@ -185,18 +198,20 @@ impl Plan {
                 .collect::<Vec<_>>()
                 .join(" ")
         );
-        s += &format!("PER_FRAME={per_frame}\n");
+        s += &format!("PER_FRAME={per_frame}\nRETRIES={}\n", self.retries);
         s += "k=$SLURM_ARRAY_TASK_ID\nframe=${FRAMES[$((k / PER_FRAME))]}\ntile=$((k % PER_FRAME))\n";
+        // What the task is, for people: "frame 3, tile 5 of 4x4", "tile 5
+        // of 4x4" (a scene without `FrameBegin`), "frame 3", "the frame".
+        s += &match self.tiling {
+            Some(t) => format!("what=\"${{frame:+frame $frame, }}tile $tile of {}x{}\"\n", t.columns, t.rows),
+            None => "what=\"${frame:+frame $frame}\"\nwhat=${what:-the frame}\n".to_string(),
+        };
+        s += "attempt=$((${SLURM_RESTART_COUNT:-0} + 1))\n";
         s += &format!("state={dir}/state\nrm -f \"$state/render-$k.done\" \"$state/render-$k.failed\"\n");
         for (k, v) in &self.env {
             s += &format!("export {k}={}\n", shell_quote(v));
         }
-        let what = if self.tiling.is_some() {
-            let t = self.tiling.unwrap_or(Tiling { columns: 1, rows: 1 });
-            format!("frame ${{frame:-(unnumbered)}}, tile $tile of {}x{}", t.columns, t.rows)
-        } else {
-            "frame ${frame:-(unnumbered)}".to_string()
-        };
+        s += "echo \"sheen farm: task $k ($what), attempt $attempt of $((RETRIES + 1)), on $(hostname)\" >&2\n";
         // An unnumbered frame (a scene without `FrameBegin`) takes no --frames.
         let args = self.render_args("", "\"$tile\"").replacen(
             "render --resume",
@@ -205,9 +220,15 @@ impl Plan {
         );
         s += &format!("{} {args} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\"\n", path_text(&self.sheen));
         s += "status=$?\n";
-        s += "if [ $status -eq 0 ]; then\n  : > \"$state/render-$k.done\"\nelse\n";
-        s += &format!("  echo \"sheen farm: task $k ({what}) failed with exit status $status\" >&2\n");
-        s += &format!("  echo \"$status {what}\" > \"$state/render-$k.failed\"\nfi\nexit $status\n");
+        s += "if [ $status -eq 0 ]; then\n  : > \"$state/render-$k.done\"\n  exit 0\nfi\n";
+        s += "if [ $attempt -le $RETRIES ]; then\n";
+        s += "  echo \"sheen farm: task $k ($what) failed with exit status $status on attempt $attempt; requeueing it\" >&2\n";
+        s += "  echo \"$attempt $status $what\" >> \"$state/render-$k.retried\"\n";
+        s += "  # Requeueing ends this run of the script.\n";
+        s += "  scontrol requeue \"$SLURM_JOB_ID\" && exit $status\n";
+        s += "  echo \"sheen farm: task $k could not be requeued\" >&2\nfi\n";
+        s += "echo \"sheen farm: task $k ($what) failed for good with exit status $status after $attempt attempt(s)\" >&2\n";
+        s += "echo \"$status $attempt $what\" > \"$state/render-$k.failed\"\nexit $status\n";
         s
     }
 
@@ -363,6 +384,17 @@ fn run(program: &str, args: &[String]) -> Result<String, String> {
     Ok(String::from_utf8_lossy(&out.stdout).into_owned())
 }
 
+/// The most CPUs a node of the cluster (of `partition`) has, by `sinfo`;
+/// `None` when it does not answer.
+fn node_cpus(partition: Option<&str>) -> Option<u32> {
+    let mut args: Vec<String> = vec!["-h".into(), "-N".into(), "-o".into(), "%c".into()];
+    if let Some(p) = partition {
+        args.extend(["-p".into(), p.to_string()]);
+    }
+    let out = run("sinfo", &args).ok()?;
+    out.lines().filter_map(|l| l.trim().trim_end_matches('+').parse::<u32>().ok()).filter(|&c| c > 0).max()
+}
+
 /// `sbatch --parsable` prints `id` or `id;cluster`.
 fn job_id(out: &str) -> String {
     out.trim().split(';').next().unwrap_or("").to_string()
@@ -401,7 +433,16 @@ pub fn submit(map: &SourceMap, reporter: &StderrReporter, o: &SubmitOptions) {
     }
     // Read the scene as a task would (the chosen frames only): this
     // compiles every shader it uses into the shared cache.
-    let mut loader = FileShaderLoader::from_env();
+    // `SHEEN_SHADERS` as absolute paths, here as in the tasks: a cached
+    // program is keyed by its files' names, so the tasks find what this
+    // compiled only if they name the files the same way.
+    let shader_dirs: Option<Vec<String>> = std::env::var("SHEEN_SHADERS").ok().map(|dirs| {
+        sheen_scene::split_search_path(&dirs)
+            .iter()
+            .map(|d| absolute(Path::new(d), &workdir).to_string_lossy().into_owned())
+            .collect()
+    });
+    let mut loader = FileShaderLoader::new(shader_dirs.clone().unwrap_or_default());
     if !o.dry_run {
         loader = loader.with_cache_dir(cache.clone());
     }
@@ -454,13 +495,29 @@ pub fn submit(map: &SourceMap, reporter: &StderrReporter, o: &SubmitOptions) {
     let estimate = (64 << 20) + 3 * rib_bytes + pixels * (8 * channels + 16);
     let mem_mb = o.mem_mb.unwrap_or(((estimate * 3 / 2) >> 20).max(256));
     let work = pixels * samples;
-    let cores = o.cores.unwrap_or(if work <= 8 << 20 {
+    let estimate = if work <= 8 << 20 {
         1
     } else if work <= 32 << 20 {
         2
     } else {
         4
-    });
+    };
+    // A task asking for more CPUs than any node has would never start:
+    // the estimate is capped by the largest node of the partition, as
+    // `sinfo` reports it (without an answer, the estimate stands).
+    let (cores, cores_note) = match o.cores {
+        Some(c) => (c, None),
+        None => match (o.scheduler == "slurm").then(|| node_cpus(o.partition.as_deref())).flatten() {
+            Some(most) if most < estimate => (
+                most,
+                Some(format!(
+                    "{estimate} by the estimate, {most} the most a node {}has (sinfo)",
+                    o.partition.as_deref().map(|p| format!("of partition {p} ")).unwrap_or_default()
+                )),
+            ),
+            _ => (estimate, None),
+        },
+    };
     let mut tasks = vec![];
     for f in &scan.frames {
         for t in 0..per as u32 {
@@ -473,11 +530,8 @@ pub fn submit(map: &SourceMap, reporter: &StderrReporter, o: &SubmitOptions) {
         }
     }
     let mut env = vec![("SHEEN_SHADER_CACHE".to_string(), cache.to_string_lossy().into_owned())];
-    if let Ok(dirs) = std::env::var("SHEEN_SHADERS") {
-        let abs: Vec<PathBuf> = std::env::split_paths(&dirs).map(|d| absolute(&d, &workdir)).collect();
-        if let Ok(joined) = std::env::join_paths(abs) {
-            env.push(("SHEEN_SHADERS".into(), joined.to_string_lossy().into_owned()));
-        }
+    if let Some(dirs) = shader_dirs {
+        env.push(("SHEEN_SHADERS".into(), dirs.join(":")));
     }
     let sheen = std::env::current_exe().unwrap_or_else(|_| PathBuf::from("sheen"));
     let plan = Plan {
@@ -489,15 +543,23 @@ pub fn submit(map: &SourceMap, reporter: &StderrReporter, o: &SubmitOptions) {
         frames: scan.frames,
         tasks,
         cores,
+        cores_note,
         mem_mb,
+        retries: o.retries,
         env,
         job_name: format!("sheen-{stem}"),
     };
     let slurm = o.scheduler == "slurm";
     let files = plan.files(slurm);
     if o.dry_run {
+        // Printed with write!, not println!: output cut short (`| head`)
+        // is no reason to panic.
+        use std::io::Write;
+        let mut out = std::io::stdout().lock();
         for (name, text) in &files {
-            println!("==> {} <==\n{text}", dir.join(name).display());
+            if writeln!(out, "==> {} <==\n{text}", dir.join(name).display()).is_err() {
+                break;
+            }
         }
         return;
     }
@@ -626,12 +688,29 @@ pub fn status(reporter: &dyn Reporter, dir: &Path) {
     let logs = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf()).join("logs");
     let mut states: Vec<String> = vec![String::new(); n];
     let mut failures = vec![];
+    // Failed attempts that were requeued: "ATTEMPT STATUS WHAT" a line.
+    let mut retried: Vec<(usize, Vec<(String, String)>, String)> = vec![];
     for (k, s) in states.iter_mut().enumerate() {
         if state.join(format!("render-{k}.done")).exists() {
             *s = "done".into();
         } else if let Ok(text) = std::fs::read_to_string(state.join(format!("render-{k}.failed"))) {
             *s = "failed".into();
             failures.push((k, text.trim().to_string()));
+        }
+        if let Ok(text) = std::fs::read_to_string(state.join(format!("render-{k}.retried"))) {
+            let mut what = String::new();
+            let attempts: Vec<(String, String)> = text
+                .lines()
+                .filter_map(|l| {
+                    let mut w = l.splitn(3, ' ');
+                    let (a, st) = (w.next()?.to_string(), w.next()?.to_string());
+                    what = w.next().unwrap_or("").to_string();
+                    Some((a, st))
+                })
+                .collect();
+            if !attempts.is_empty() {
+                retried.push((k, attempts, what));
+            }
         }
     }
     // The queue says what is pending or running (a requeued task that
@@ -696,12 +775,29 @@ pub fn status(reporter: &dyn Reporter, dir: &Path) {
         if n == 1 { "" } else { "s" },
         counts.iter().map(|(s, c)| format!("{c} {s}")).collect::<Vec<_>>().join(", ")
     );
+    let log = |k: usize| logs.join(format!("render-{render}_{k}.log")).display().to_string();
     for (k, text) in &failures {
         if states[*k] == "failed" {
-            let (code, what) = text.split_once(' ').unwrap_or((text, ""));
+            let mut w = text.splitn(3, ' ');
+            let (code, attempts, what) =
+                (w.next().unwrap_or(""), w.next().unwrap_or("1"), w.next().unwrap_or(""));
+            let tries =
+                if attempts == "1" { "1 attempt".to_string() } else { format!("{attempts} attempts") };
             println!(
-                "  task {k} ({what}) failed with exit status {code}; its log: {}",
-                logs.join(format!("render-{render}_{k}.log")).display()
+                "  task {k} ({what}) failed for good with exit status {code} after {tries}; its log: {}",
+                log(*k)
+            );
+        }
+    }
+    for (k, attempts, what) in &retried {
+        if states[*k] != "failed" {
+            let said: Vec<String> =
+                attempts.iter().map(|(a, st)| format!("attempt {a} exit status {st}")).collect();
+            println!(
+                "  task {k} ({what}) failed and was requeued ({}); now {}; its log: {}",
+                said.join(", "),
+                if states[*k].is_empty() { "not in the queue" } else { &states[*k] },
+                log(*k)
             );
         }
     }

@@ -180,6 +180,10 @@ enum FarmAction {
         /// The Slurm time limit of each task (`--time`, such as 30:00).
         #[arg(long)]
         time: Option<String>,
+        /// How many times Slurm runs a task again after it failed (exited
+        /// non-zero) before it is reported as failed for good.
+        #[arg(long, value_name = "N", default_value_t = 2)]
+        retries: u32,
     },
     /// How the tasks of a submitted scene are doing, and which failed.
     Status {
@@ -348,6 +352,7 @@ fn main() -> ExitCode {
                     mem,
                     partition,
                     time,
+                    retries,
                 } => {
                     let options = farm::SubmitOptions {
                         scene,
@@ -360,6 +365,7 @@ fn main() -> ExitCode {
                         mem_mb: mem,
                         partition,
                         time,
+                        retries,
                     };
                     farm::submit(&map, &reporter, &options);
                 }
@@ -440,8 +446,10 @@ fn render_task(
         resume: flags.resume,
         workdir,
     };
+    // The tiles and frames record every file read, by its contents.
+    map.keep_fingerprints();
     let mut loader = FileShaderLoader::from_env();
-    let mut sink = tasks::TaskSink { reporter, settings, stats, task: &task };
+    let mut sink = tasks::TaskSink { map, reporter, settings, stats, task: &task };
     let mut textures = resources::TextureMaker;
     let mut scene = Scene::new(map, reporter, &mut loader, &mut sink).with_resources(&mut textures);
     let mut reader = sheen_rib::Reader::new();

@@ -14,9 +14,15 @@
 //!
 //! A tile file (`NAME[.fN].tileIofN.sheentile`, beside the frame's first
 //! display `NAME`) records what it was rendered from — the scene's hash,
-//! the frame, the Sheen version, the frame's region and the tile's — so
+//! the frame, the Sheen version, the frame's region and the tile's, and
+//! every file the render read with its contents' fingerprint (the RIB file
+//! and its archives, each shader's source and includes, each texture) — so
 //! [`stitch`] refuses tiles that overlap, leave a gap, or come from
-//! another scene, frame or set of displays, before it writes anything.
+//! another scene, frame, set of displays or version of any of those files,
+//! before it writes anything. Files are told apart by their contents, not
+//! their size and modification time: copies to a farm's file server keep
+//! or reset times at will, an edit can keep the size, and reading a file
+//! that the render read anyway costs little beside rendering it.
 //! Its layout: the line `SHEEN-TILE 1`, a line with the byte length of a
 //! JSON header, the header, then each display's pixels as little-endian
 //! numbers in the header's order.
@@ -36,15 +42,93 @@ pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
 const MAGIC: &str = "SHEEN-TILE 1\n";
 
-/// FNV-1a over bytes: a scene's fingerprint (not a defence against
-/// anyone; it tells apart files that changed).
+/// A fingerprint of bytes, as text (see [`sheen_diag::fingerprint`]).
 pub fn fingerprint(bytes: &[u8]) -> String {
+    format!("{:016x}", sheen_diag::fingerprint(bytes))
+}
+
+/// The fingerprint of a file's contents, read in pieces (a texture may be
+/// large); `None` when it cannot be read.
+pub fn file_fingerprint(path: &Path) -> Option<String> {
+    use std::io::Read;
+    let mut file = std::fs::File::open(path).ok()?;
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0100_0000_01b3);
+    let mut buf = vec![0u8; 1 << 20];
+    loop {
+        let n = file.read(&mut buf).ok()?;
+        if n == 0 {
+            return Some(format!("{h:016x}"));
+        }
+        for &b in &buf[..n] {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
     }
-    format!("{h:016x}")
+}
+
+/// Where a render found a file it read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InputKind {
+    /// Read with the scene: the RIB file, its archives, the shaders it
+    /// names and their `#include`s.
+    Scene,
+    /// Looked up while rendering: a texture, shadow or environment map, or
+    /// point cloud, by the name a shader gave.
+    Texture,
+}
+
+/// One file a tile or frame was rendered from, and its contents'
+/// [`fingerprint`] (`None`: a texture name no file was found for, which
+/// rendered as its fill value).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Input {
+    pub kind: InputKind,
+    /// Scene files by path (made absolute), textures by the name asked for.
+    pub name: String,
+    /// The file a texture name was found as.
+    pub file: Option<String>,
+    pub hash: Option<String>,
+}
+
+impl Input {
+    pub fn to_json(&self) -> Value {
+        let kind = match self.kind {
+            InputKind::Scene => "scene",
+            InputKind::Texture => "texture",
+        };
+        json!({"kind": kind, "name": self.name, "file": self.file, "hash": self.hash})
+    }
+
+    pub fn from_json(v: &Value) -> Option<Input> {
+        let kind = match v["kind"].as_str()? {
+            "scene" => InputKind::Scene,
+            "texture" => InputKind::Texture,
+            _ => return None,
+        };
+        let text = |k: &str| v[k].as_str().map(String::from);
+        Some(Input { kind, name: text("name")?, file: text("file"), hash: text("hash") })
+    }
+
+    /// The file, as a message names it.
+    fn describe(&self) -> String {
+        match self.kind {
+            InputKind::Scene => self.name.clone(),
+            InputKind::Texture => format!("the texture \"{}\"", self.name),
+        }
+    }
+}
+
+/// Why two renders that read the file `a` and `b` describe (of the same
+/// kind and name) did not read the same thing, if they did not.
+pub fn input_differs(a: &Input, b: &Input) -> Option<String> {
+    if a.hash == b.hash {
+        return None;
+    }
+    let what = a.describe();
+    Some(match (&a.hash, &b.hash) {
+        (None, _) | (_, None) => format!("{what} was found for one and missing for the other"),
+        _ => format!("{what} differs between them (its contents changed)"),
+    })
 }
 
 /// The frames a task renders: `3,10-20` (numbers and inclusive ranges,
@@ -208,6 +292,40 @@ pub struct TileOrigin {
     pub tiling: Option<(Tiling, u32)>,
     /// The directory the render ran in: relative display names are there.
     pub workdir: PathBuf,
+    /// Every file it was rendered from (archives, shaders and textures
+    /// as well as the RIB file).
+    pub inputs: Vec<Input>,
+}
+
+impl TileOrigin {
+    /// Whether `self`, rendered earlier, was rendered from what `now`
+    /// describes. `now` knows the scene's files (just read) but not the
+    /// textures, which are only looked up while rendering: each texture
+    /// `self` records is looked up again by `resolve` and must still be
+    /// the same file contents (or still be missing).
+    pub fn still_current(&self, now: &TileOrigin, resolve: impl Fn(&str) -> Option<PathBuf>) -> bool {
+        TileOrigin { inputs: vec![], ..self.clone() } == TileOrigin { inputs: vec![], ..now.clone() }
+            && inputs_current(&self.inputs, &now.inputs, resolve)
+    }
+}
+
+/// Whether the files a render recorded (`recorded`) are what a render now
+/// would read: the scene's files exactly those just read (`scene_now`),
+/// and each texture, looked up again by `resolve`, the same contents (or
+/// still missing).
+pub fn inputs_current(
+    recorded: &[Input],
+    scene_now: &[Input],
+    resolve: impl Fn(&str) -> Option<PathBuf>,
+) -> bool {
+    let scene = |list: &[Input]| -> Vec<Input> {
+        list.iter().filter(|i| i.kind == InputKind::Scene).cloned().collect()
+    };
+    scene(recorded) == scene(scene_now)
+        && recorded
+            .iter()
+            .filter(|i| i.kind == InputKind::Texture)
+            .all(|t| resolve(&t.name).and_then(|p| file_fingerprint(&p)) == t.hash)
 }
 
 /// One tile, read back.
@@ -316,6 +434,7 @@ pub fn write_tile(path: &Path, origin: &TileOrigin, images: &[RenderedImage]) ->
         "rect": rect_json(origin.rect),
         "tiling": origin.tiling.map(|(t, i)| json!([t.columns, t.rows, i])),
         "workdir": origin.workdir.to_string_lossy(),
+        "inputs": origin.inputs.iter().map(Input::to_json).collect::<Vec<_>>(),
         "data_hash": fingerprint(&data),
         "images": list,
     })
@@ -367,6 +486,7 @@ pub fn read_tile(path: &Path) -> Result<Tile, String> {
                 }
             },
             workdir: PathBuf::from(h["workdir"].as_str()?),
+            inputs: h["inputs"].as_array()?.iter().map(Input::from_json).collect::<Option<_>>()?,
         };
         let mut images = vec![];
         let mut at = 0usize;
@@ -464,6 +584,17 @@ fn mismatch(a: &Tile, b: &Tile) -> Option<String> {
              render all tiles from the same scene",
             ob.scene, oa.scene
         ));
+    }
+    // A file both read must have been the same; one only one of them read
+    // (a texture seen in one tile alone) cannot have changed the other.
+    for ia in &oa.inputs {
+        for ib in ob.inputs.iter().filter(|ib| ib.kind == ia.kind && ib.name == ia.name) {
+            if let Some(why) = input_differs(ia, ib) {
+                return Some(format!(
+                    "{nb} and {na} were rendered from different files: {why}; render all tiles from the same files"
+                ));
+            }
+        }
     }
     if oa.whole != ob.whole {
         return Some(format!(

@@ -23,6 +23,13 @@ fn sheen(dir: &Path, args: &[&str], path: Option<&str>) -> Output {
     c.output().unwrap()
 }
 
+/// `sheen` with the shaders of `SHEEN_SHADERS=lib`, a relative directory.
+fn sheen_with_lib(dir: &Path, args: &[&str]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sheen"));
+    c.args(args).current_dir(dir).env("SHEEN_SHADERS", "lib").env("SHEEN_SHADER_CACHE", "off");
+    c.output().unwrap()
+}
+
 fn ok(o: &Output) {
     assert!(
         o.status.success(),
@@ -81,13 +88,16 @@ fn run_task_list(list: &str) {
 fn the_task_list_run_in_order_gives_the_whole_renders_files() {
     let dir = scratch("list");
     scene(&dir);
-    ok(&sheen(&dir, &["render", "-q", "seq.rib"], None));
+    // The scene's shader is found through SHEEN_SHADERS, given relative.
+    std::fs::create_dir_all(dir.join("lib")).unwrap();
+    std::fs::rename(dir.join("shaders/stripes.sl"), dir.join("lib/stripes.sl")).unwrap();
+    ok(&sheen_with_lib(&dir, &["render", "-q", "seq.rib"]));
     let names = ["seq.1.tif", "seq.1.st.exr", "seq.2.tif", "seq.2.st.exr"];
     let whole: Vec<Vec<u8>> = names.iter().map(|n| std::fs::read(dir.join("out").join(n)).unwrap()).collect();
     for n in names {
         std::fs::remove_file(dir.join("out").join(n)).unwrap();
     }
-    let o = sheen(&dir, &["farm", "submit", "seq.rib", "--tiles", "3x2", "--scheduler", "list"], None);
+    let o = sheen_with_lib(&dir, &["farm", "submit", "seq.rib", "--tiles", "3x2", "--scheduler", "list"]);
     ok(&o);
     let farm = dir.join("seq.farm");
     assert_eq!(
@@ -100,7 +110,17 @@ fn the_task_list_run_in_order_gives_the_whole_renders_files() {
         )
     );
     // The scene's shader was compiled once, into the farm's cache.
-    assert!(std::fs::read_dir(farm.join("shaders")).unwrap().count() > 0);
+    let compiled = || -> Vec<(std::ffi::OsString, std::time::SystemTime)> {
+        let mut v: Vec<_> = std::fs::read_dir(farm.join("shaders"))
+            .unwrap()
+            .map(|e| e.unwrap())
+            .map(|e| (e.file_name(), e.metadata().unwrap().modified().unwrap()))
+            .collect();
+        v.sort();
+        v
+    };
+    let cache = compiled();
+    assert!(!cache.is_empty());
     let list = std::fs::read_to_string(farm.join("tasks.txt")).unwrap();
     let names_in_list: Vec<&str> =
         list.lines().filter(|l| !l.starts_with('#')).map(|l| l.split('\t').next().unwrap()).collect();
@@ -108,9 +128,10 @@ fn the_task_list_run_in_order_gives_the_whole_renders_files() {
     assert_eq!(names_in_list[0], "render.f1.t0");
     assert_eq!(names_in_list[12], "stitch.f1");
     assert!(list.contains(&format!(
-        "\tcd {} && env SHEEN_SHADER_CACHE={} ",
+        "\tcd {} && env SHEEN_SHADER_CACHE={} SHEEN_SHADERS={} ",
         dir.display(),
-        farm.join("shaders").display()
+        farm.join("shaders").display(),
+        dir.join("lib").display()
     )));
     assert_eq!(std::fs::read_to_string(farm.join("render.cmds")).unwrap().lines().count(), 12);
     // Run from anywhere: every path in it is absolute.
@@ -121,6 +142,9 @@ fn the_task_list_run_in_order_gives_the_whole_renders_files() {
             "{n} differs from the whole render's"
         );
     }
+    // No task compiled: a task that compiles stores the program in the
+    // cache (a new file, or the same name written again).
+    assert_eq!(compiled(), cache, "a task compiled a shader instead of taking it from the farm's cache");
     // Run again, it does nothing new (every task is already done).
     let before =
         std::fs::metadata(dir.join("out/seq.2.tif.f2.tile5of6.sheentile")).unwrap().modified().unwrap();
@@ -143,18 +167,105 @@ fn a_dry_run_prints_the_slurm_job_files_and_writes_nothing() {
     ok(&o);
     let out = String::from_utf8_lossy(&o.stdout);
     let farm = dir.join("seq.farm");
+    let (d, f) = (dir.display(), farm.display());
+    let sheen = env!("CARGO_BIN_EXE_sheen");
+    let render = format!(
+        r#"==> {f}/render.sbatch <==
+#!/bin/bash
+#SBATCH --job-name=sheen-seq
+#SBATCH --array=0-3
+#SBATCH --cpus-per-task=1
+#SBATCH --mem=300M
+#SBATCH --requeue
+#SBATCH --open-mode=append
+#SBATCH --chdir={d}
+#SBATCH --output={f}/logs/render-%A_%a.log
+# Written by `sheen farm submit`. Task k renders frame FRAMES[k / PER_FRAME], tile k % PER_FRAME.
+# A task run again (--requeue) skips what it already finished (--resume). One that
+# fails is requeued up to RETRIES times (Slurm starts it again after its requeue
+# delay, AuthInfo=cred_expire, 120 s by default); then it has failed for good.
+set -u
+FRAMES=(2)
+PER_FRAME=4
+RETRIES=2
+k=$SLURM_ARRAY_TASK_ID
+frame=${{FRAMES[$((k / PER_FRAME))]}}
+tile=$((k % PER_FRAME))
+what="${{frame:+frame $frame, }}tile $tile of 2x2"
+attempt=$((${{SLURM_RESTART_COUNT:-0}} + 1))
+state={f}/state
+rm -f "$state/render-$k.done" "$state/render-$k.failed"
+export SHEEN_SHADER_CACHE={f}/shaders
+echo "sheen farm: task $k ($what), attempt $attempt of $((RETRIES + 1)), on $(hostname)" >&2
+{sheen} render --resume ${{frame:+--frames "$frame"}} --tiles 2x2 --tile "$tile" {d}/seq.rib --threads "${{SLURM_CPUS_PER_TASK:-1}}"
+status=$?
+if [ $status -eq 0 ]; then
+  : > "$state/render-$k.done"
+  exit 0
+fi
+if [ $attempt -le $RETRIES ]; then
+  echo "sheen farm: task $k ($what) failed with exit status $status on attempt $attempt; requeueing it" >&2
+  echo "$attempt $status $what" >> "$state/render-$k.retried"
+  # Requeueing ends this run of the script.
+  scontrol requeue "$SLURM_JOB_ID" && exit $status
+  echo "sheen farm: task $k could not be requeued" >&2
+fi
+echo "sheen farm: task $k ($what) failed for good with exit status $status after $attempt attempt(s)" >&2
+echo "$status $attempt $what" > "$state/render-$k.failed"
+exit $status
+
+"#
+    );
+    assert!(out.starts_with(&render), "render.sbatch is not as expected:\n{out}");
     for expected in [
-        format!("==> {} <==\n#!/bin/bash\n#SBATCH --job-name=sheen-seq\n#SBATCH --array=0-3\n#SBATCH --cpus-per-task=1\n#SBATCH --mem=300M\n#SBATCH --requeue\n#SBATCH --chdir={}\n", farm.join("render.sbatch").display(), dir.display()),
-        "FRAMES=(2)\nPER_FRAME=4\n".to_string(),
-        format!("render --resume ${{frame:+--frames \"$frame\"}} --tiles 2x2 --tile \"$tile\" {} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\"\n", dir.join("seq.rib").display()),
-        "echo \"sheen farm: task $k (frame ${frame:-(unnumbered)}, tile $tile of 2x2) failed with exit status $status\" >&2".to_string(),
-        format!("==> {} <==\n", farm.join("stitch.sbatch").display()),
-        format!("stitch {}", dir.join("out/seq.2.tif.f2.tile0of4.sheentile").display()),
-        format!("==> {} <==\n", farm.join("tasks.txt").display()),
+        format!("==> {f}/stitch.sbatch <==\n"),
+        format!("stitch {d}/out/seq.2.tif.f2.tile0of4.sheentile"),
+        format!("==> {f}/tasks.txt <==\n"),
     ] {
         assert!(out.contains(&expected), "missing {expected:?} in\n{out}");
     }
     assert!(!farm.exists(), "a dry run writes nothing");
+}
+
+/// A frame of 2048×1024 pixels and 25 samples each (52 M samples: 4
+/// cores by the estimate), planned where `sinfo` (a stand-in here) says
+/// the largest node has 2 CPUs, and where there is no `sinfo` at all.
+#[test]
+fn the_cores_a_task_asks_for_are_capped_by_the_largest_node() {
+    let dir = scratch("cores");
+    std::fs::write(
+        dir.join("big.rib"),
+        "Format 2048 1024 1\nPixelSamples 5 5\nDisplay \"big.tif\" \"file\" \"rgb\"\nWorldBegin\nWorldEnd\n",
+    )
+    .unwrap();
+    let bin = dir.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let fake = bin.join("sinfo");
+    // One line per node (-N), CPUs of each (%c); what it was asked goes to args.
+    std::fs::write(&fake, format!("#!/bin/sh\necho \"$@\" > {}/args\nprintf '2\\n1\\n'\n", dir.display()))
+        .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!("{}:/usr/bin:/bin", bin.display());
+    let o = sheen(&dir, &["farm", "submit", "big.rib", "--dry-run", "--partition", "render"], Some(&path));
+    ok(&o);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("#SBATCH --cpus-per-task=2\n"), "{out}");
+    assert!(
+        out.contains("# Cores: 4 by the estimate, 2 the most a node of partition render has (sinfo).\n"),
+        "{out}"
+    );
+    assert_eq!(std::fs::read_to_string(dir.join("args")).unwrap(), "-h -N -o %c -p render\n");
+    // --cores is taken as given.
+    let o = sheen(&dir, &["farm", "submit", "big.rib", "--dry-run", "--cores", "3"], Some(&path));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("#SBATCH --cpus-per-task=3\n"));
+    // No cluster to ask: the estimate.
+    let empty = dir.join("nobin");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = sheen(&dir, &["farm", "submit", "big.rib", "--dry-run"], Some(empty.to_str().unwrap()));
+    ok(&o);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("#SBATCH --cpus-per-task=4\n") && !out.contains("# Cores:"), "{out}");
 }
 
 #[test]

@@ -384,3 +384,96 @@ fn bad_tile_options_are_one_error_each() {
         "tile 0 of 32x1 holds no pixel of frame 2 (24×16 pixels); use fewer tiles or a wider crop",
     );
 }
+
+/// A scene whose sphere, seen by both tiles of a 2x1 grid, comes from an
+/// archive and is shaded by a shader of its own that looks up a texture.
+fn scene_with_files(dir: &Path) {
+    std::fs::create_dir_all(dir.join("shaders")).unwrap();
+    std::fs::write(
+        dir.join("t.rib"),
+        "Option \"searchpath\" \"shader\" [\"shaders:&\"]\nFormat 24 12 1\nDisplay \"t.tif\" \"file\" \"rgba\"\n\
+         Projection \"perspective\" \"fov\" [40]\nWorldBegin\nTranslate 0 0 4\nReadArchive \"part.rib\"\nWorldEnd\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("part.rib"), "Surface \"painted\"\nSphere 1 -1 1 360\n").unwrap();
+    std::fs::write(
+        dir.join("shaders/painted.sl"),
+        "surface painted() { Ci = color texture(\"t.tex\"); Oi = 1; }\n",
+    )
+    .unwrap();
+    // Two pictures to make the texture from.
+    for (name, colour) in [("red", "1 0 0"), ("blue", "0 0 1")] {
+        std::fs::write(
+            dir.join(format!("{name}.rib")),
+            format!("Format 8 8 1\nDisplay \"{name}.tif\" \"file\" \"rgb\"\nImager \"background\" \"color background\" [{colour}]\nWorldBegin\nWorldEnd\n"),
+        )
+        .unwrap();
+        ok(&sheen(dir, &["render", "-q", &format!("{name}.rib")]));
+    }
+    ok(&sheen(dir, &["txmake", "red.tif", "t.tex"]));
+}
+
+#[test]
+fn tiles_record_their_archives_shaders_and_textures_and_stitch_refuses_a_changed_one() {
+    let dir = scratch("inputs");
+    scene_with_files(&dir);
+    let tile = |i: &str| {
+        let o = sheen(&dir, &["render", "--resume", "--tiles", "2x1", "--tile", i, "t.rib"]);
+        ok(&o);
+        stdout(&o)
+    };
+    let (t0, t1) = ("t.tif.tile0of2.sheentile", "t.tif.tile1of2.sheentile");
+    tile("0");
+    tile("1");
+    ok(&sheen(&dir, &["stitch", t0, t1, "-o", "first.tif"]));
+    let d = dir.display();
+    let refused = |what: &str| {
+        format!(
+            "{t1} and {t0} were rendered from different files: {what}; render all tiles from the same files"
+        )
+    };
+    // A changed shader: tile 1 is rendered again, and no longer joins tile 0.
+    let shader = dir.join("shaders/painted.sl");
+    let original = std::fs::read_to_string(&shader).unwrap();
+    std::fs::write(&shader, original.replace("Ci = ", "Ci = 0.5 * ")).unwrap();
+    assert_eq!(tile("1"), "", "a changed shader is not already rendered");
+    stitch_fails(
+        &dir,
+        &[t0, t1],
+        &refused(&format!("{d}/shaders/painted.sl differs between them (its contents changed)")),
+    );
+    // Put back, tile 1 is rendered again and joins as before.
+    std::fs::write(&shader, &original).unwrap();
+    assert_eq!(tile("1"), "");
+    ok(&sheen(&dir, &["stitch", t0, t1, "-o", "again.tif"]));
+    assert!(std::fs::read(dir.join("again.tif")).unwrap() == std::fs::read(dir.join("first.tif")).unwrap());
+    assert_eq!(tile("1"), format!("{t1} is already rendered from this scene; skipping it (--resume)\n"));
+    // A changed archive.
+    std::fs::write(dir.join("part.rib"), "Surface \"painted\"\nSphere 0.9 -1 1 360\n").unwrap();
+    assert_eq!(tile("1"), "");
+    stitch_fails(
+        &dir,
+        &[t0, t1],
+        &refused(&format!("{d}/part.rib differs between them (its contents changed)")),
+    );
+    std::fs::write(dir.join("part.rib"), "Surface \"painted\"\nSphere 1 -1 1 360\n").unwrap();
+    tile("1");
+    // A texture made again from another picture: found out by --resume
+    // and by stitch, though the scene's text is the same.
+    ok(&sheen(&dir, &["txmake", "blue.tif", "t.tex"]));
+    assert_eq!(tile("1"), "", "a changed texture is not already rendered");
+    stitch_fails(
+        &dir,
+        &[t0, t1],
+        &refused("the texture \"t.tex\" differs between them (its contents changed)"),
+    );
+    // And one gone.
+    std::fs::remove_file(dir.join("t.tex")).unwrap();
+    let o = sheen(&dir, &["render", "-q", "--resume", "--tiles", "2x1", "--tile", "1", "t.rib"]);
+    assert!(!stderr(&o).contains("skipping"), "{}", stderr(&o));
+    stitch_fails(
+        &dir,
+        &[t0, t1],
+        &refused("the texture \"t.tex\" was found for one and missing for the other"),
+    );
+}
