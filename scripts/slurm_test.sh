@@ -232,8 +232,8 @@ for _ in $(seq 600); do
         sleep 0.3
         if [ ! -e seq.06.tif ]; then
             scontrol requeue "${seq_id}_5"
-            # A requeued job waits two minutes before it may start again;
-            # this test does not.
+            # A requeued job waits out cred_expire (5 s in this slurm.conf,
+            # 120 s by default) before it may start again; this one need not.
             for _ in $(seq 100); do
                 [ "$(squeue -h -j "${seq_id}_5" -o %T 2>/dev/null)" = PENDING ] && break
                 sleep 0.1

@@ -39,8 +39,8 @@ if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then
 fi
 cargo test --release -p sheen --test serve_browser -- --ignored
 
-# `sheen farm` on a real one-node Slurm cluster on localhost (about a
-# minute): installs Debian's slurm-wlm and munge with apt-get when they are
+# `sheen farm` on a real one-node Slurm cluster on localhost (a minute or
+# two): installs Debian's slurm-wlm and munge with apt-get when they are
 # missing (as root, or through sudo), and skips with a message where it
 # cannot; stops every daemon it started.
 scripts/slurm_test.sh target/release/sheen
