@@ -674,6 +674,14 @@ fn array_indices(id: &str, job: &str) -> Vec<usize> {
     out
 }
 
+/// A task's failed attempts that were requeued: (attempt, exit status)
+/// each, and what the task renders.
+struct Retried {
+    task: usize,
+    attempts: Vec<(String, String)>,
+    what: String,
+}
+
 pub fn status(reporter: &dyn Reporter, dir: &Path) {
     let plan = match read_plan(dir) {
         Ok(p) => p,
@@ -689,7 +697,7 @@ pub fn status(reporter: &dyn Reporter, dir: &Path) {
     let mut states: Vec<String> = vec![String::new(); n];
     let mut failures = vec![];
     // Failed attempts that were requeued: "ATTEMPT STATUS WHAT" a line.
-    let mut retried: Vec<(usize, Vec<(String, String)>, String)> = vec![];
+    let mut retried: Vec<Retried> = vec![];
     for (k, s) in states.iter_mut().enumerate() {
         if state.join(format!("render-{k}.done")).exists() {
             *s = "done".into();
@@ -709,7 +717,7 @@ pub fn status(reporter: &dyn Reporter, dir: &Path) {
                 })
                 .collect();
             if !attempts.is_empty() {
-                retried.push((k, attempts, what));
+                retried.push(Retried { task: k, attempts, what });
             }
         }
     }
@@ -789,7 +797,7 @@ pub fn status(reporter: &dyn Reporter, dir: &Path) {
             );
         }
     }
-    for (k, attempts, what) in &retried {
+    for Retried { task: k, attempts, what } in &retried {
         if states[*k] != "failed" {
             let said: Vec<String> =
                 attempts.iter().map(|(a, st)| format!("attempt {a} exit status {st}")).collect();
