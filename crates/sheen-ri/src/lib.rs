@@ -39,6 +39,7 @@
 
 mod api;
 mod params;
+mod spaces;
 mod state;
 mod tokens;
 

@@ -452,6 +452,29 @@ impl Context {
         }
     }
 
+    /// `RiTransformPoints`: `points` (x, y, z after one another) carried
+    /// from space `from` to space `to` as the scene stands now, in place.
+    pub fn transform_points(&mut self, from: &str, to: &str, points: &mut [f32]) -> Result<(), String> {
+        let spaces = match &mut self.out {
+            Output::Render(r) => {
+                // Calls collected for an object or archive block are not in
+                // the scene yet; the spaces are those around the block.
+                r.scene.spaces_now()
+            }
+            Output::InPlace(_) => plugins::in_place(|t| t.spaces_now())
+                .ok_or_else(|| "no scene is running this procedural".to_string())?,
+            Output::Write { .. } => {
+                return Err(
+                    "a context writing RIB has no scene whose spaces it could ask (begin it with RI_NULL to render)"
+                        .to_string(),
+                )
+            }
+        };
+        let m = crate::spaces::between(&spaces, from, to)?;
+        crate::spaces::apply(&m, points);
+        Ok(())
+    }
+
     /// Whether this context writes RIB rather than rendering.
     pub fn writes_rib(&self) -> bool {
         matches!(self.out, Output::Write { .. })

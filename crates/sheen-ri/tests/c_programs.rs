@@ -37,12 +37,23 @@ fn scratch(name: &str) -> PathBuf {
 /// Compiles `examples/c/<name>.c` into `dir`, against the shared library
 /// (found at run time through the rpath) or the static one.
 fn build(name: &str, dir: &Path, shared: bool) -> PathBuf {
+    build_from(&root().join("examples/c").join(format!("{name}.c")), dir, shared)
+}
+
+/// Compiles `tests/programs/<name>.c` (programs that only the tests run)
+/// into `dir` against the shared library.
+fn build_test_program(name: &str, dir: &Path) -> PathBuf {
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/programs").join(format!("{name}.c"));
+    build_from(&source, dir, true)
+}
+
+fn build_from(source: &Path, dir: &Path, shared: bool) -> PathBuf {
     let lib = library_dir();
-    let source = root().join("examples/c").join(format!("{name}.c"));
+    let name = source.file_stem().expect("a C file").to_string_lossy().into_owned();
     let out = dir.join(if shared { name.to_string() } else { format!("{name}_static") });
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
     let mut cmd = Command::new(cc);
-    cmd.arg(&source)
+    cmd.arg(source)
         .arg("-std=c99")
         .arg("-Wall")
         .arg("-Werror")
@@ -262,5 +273,66 @@ fn mistakes_reach_the_error_handler_and_the_program_survives() {
         "Surface \"plastic\"\nSphere 1 -1 1 360\nSphere 1 -1 1 360\nErrorHandler \"ignore\"\nSurface \"plastic\"\n\
          ErrorHandler \"print\"\n"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The numbers after `label:` on the program's line for it (`None` for NULL).
+fn numbers(stdout: &str, label: &str) -> Option<Vec<f32>> {
+    let line = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix(&format!("{label}:")))
+        .unwrap_or_else(|| panic!("no line `{label}:` in\n{stdout}"));
+    if line.trim() == "NULL" {
+        return None;
+    }
+    assert!(!line.contains("not in place"), "{label}: {line}");
+    Some(line.split_whitespace().map(|w| w.parse().unwrap()).collect())
+}
+
+#[test]
+fn transform_points_carries_points_between_the_scenes_spaces() {
+    let dir = scratch("transform-points");
+    let program = build_test_program("transform_points", &dir);
+    let (stdout, _) = run(&program, &dir, &[]);
+    let near = |label: &str, want: &[f32]| {
+        let got = numbers(&stdout, label).unwrap_or_else(|| panic!("{label}: NULL\n{stdout}"));
+        assert_eq!(got.len(), want.len(), "{label}: {got:?}");
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() <= 1e-4 * w.abs().max(1.0), "{label}: {got:?}, expected {want:?}");
+        }
+    };
+    // Worked by hand: object (1, 0, 0) scaled by 2, turned 90° about z and
+    // moved by (1, 2, 3) is world (1, 4, 3); the camera is 5 units back, so
+    // camera (1, 4, 8); fov 90° divides x and y by z: screen (1/8, 1/2);
+    // the screen window of a 2:1 image is x −2…2, y −1…1: NDC
+    // ((1/8 + 2)/4, (1 − 1/2)/2) and raster 200 and 100 times that. Screen
+    // z = f/(f − n)·(1 − n/z) with n = 1, f = 100, z = 8.
+    let depth = 100.0 / 99.0 * (1.0 - 1.0 / 8.0);
+    near("object->world", &[1.0, 4.0, 3.0, 1.0, 2.0, 3.0]);
+    near("object->camera", &[1.0, 4.0, 8.0]);
+    near("world->current", &[0.0, 0.0, 5.0]);
+    near("world->mine", &[-1.0, -2.0, -3.0]);
+    near("shader->world", &[1.0, 2.0, 3.0]);
+    near("object->screen", &[0.125, 0.5, depth]);
+    near("object->NDC", &[0.53125, 0.25, depth]);
+    near("object->raster", &[106.25, 25.0, depth]);
+    near("raster->object", &[1.0, 0.0, 0.0]);
+    near("unchanged", &[1.0, 2.0, 3.0]);
+    near("none", &[]);
+    // Before the world block the camera already projects: the view axis
+    // lands on the centre pixel.
+    near("before camera->raster", &[100.0, 50.0, 0.0]);
+    // NULL, and why, through the handler.
+    for label in ["before world->camera", "unknown", "writing"] {
+        assert_eq!(numbers(&stdout, label), None, "{label}");
+    }
+    for why in [
+        "problem 41 2: RiTransformPoints: cannot transform from \"world\" to \"camera\": there is no \"world\" space before RiWorldBegin; NULL is returned",
+        "problem 41 2: RiTransformPoints: cannot transform from \"object\" to \"nowhere\": there is no coordinate system called `nowhere`; NULL is returned",
+        "problem 41 2: RiTransformPoints: cannot transform from \"object\" to \"world\": a context writing RIB has no scene whose spaces it could ask (begin it with RI_NULL to render); NULL is returned",
+    ] {
+        assert!(stdout.contains(why), "`{why}` not in\n{stdout}");
+    }
+    assert_eq!(stdout.matches("problem").count(), 3, "{stdout}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -47,3 +47,4 @@ pub use shaders::{
     expand_search_path, expand_search_path_with, expand_variables, split_search_path, FileShaderLoader,
     LoadError, ShaderLoader, ShaderSource,
 };
+pub use transforms::SpacesNow;

@@ -136,6 +136,11 @@ impl InPlace<'_> {
         self.scene.foreign_procedural(p, bound, self.at, &label, self.include);
     }
 
+    /// Where the scene's spaces stand (for `RiTransformPoints`).
+    pub fn spaces_now(&self) -> crate::SpacesNow {
+        self.scene.spaces_now()
+    }
+
     /// A problem the C library found in a call: reported at the `Procedural`.
     pub fn report(&mut self, severity: Severity, message: &str) {
         let message = format!("in the procedural `{}`: {message}", self.label);

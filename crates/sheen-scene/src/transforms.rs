@@ -1,11 +1,41 @@
 //! Transformations and named spaces (rib.md §6): the CTM, moving or not,
 //! and `CoordinateSystem` and its kin.
 
+use crate::frame::{Camera, Options};
 use crate::motion::Sample;
 use crate::scene::Scene;
 use sheen_diag::{Diagnostic, Reporter};
 use sheen_math::{Matrix, Vec3};
 use sheen_rib::{closest_name, Loc};
+
+/// How the scene's spaces stand at this point of the stream, for a program
+/// that asks to transform points between them (`RiTransformPoints`): each
+/// space's matrix to camera space, and the options and camera that carry
+/// camera space on to "screen", "NDC" and "raster" (`sheen-reyes` builds
+/// those matrices from them, as it does for the render).
+#[derive(Clone, Debug)]
+pub struct SpacesNow {
+    pub options: Options,
+    /// Outside a world block: the camera as `WorldBegin` would place it now.
+    pub camera: Camera,
+    /// "object": the CTM.
+    pub object_to_camera: Matrix,
+    /// "world"; `None` outside a world block, where it does not exist yet.
+    pub world_to_camera: Option<Matrix>,
+    /// "shader": the space of the current surface shader (the CTM at its
+    /// `Surface`); `None` when there is none.
+    pub shader_to_camera: Option<Matrix>,
+    /// `CoordinateSystem` and `ScopedCoordinateSystem` spaces, the one a
+    /// name finds first.
+    pub named: Vec<(String, Matrix)>,
+}
+
+impl SpacesNow {
+    /// The named coordinate system `name`, to camera space.
+    pub fn named(&self, name: &str) -> Option<Matrix> {
+        self.named.iter().find(|(n, _)| n == name).map(|(_, m)| *m)
+    }
+}
 
 impl Scene<'_> {
     /// CTM ← `ctm`: a transform that does not move.
@@ -146,6 +176,41 @@ impl Scene<'_> {
             }
         };
         self.set_ctm(m, "CoordSysTransform", at);
+    }
+
+    /// Where the spaces stand now (see [`SpacesNow`]).
+    pub fn spaces_now(&self) -> SpacesNow {
+        // Inside a world block the CTM and the spaces recorded there are
+        // object → world; outside, current → camera.
+        let (options, camera, to_camera) = match &self.world {
+            Some(w) => (w.frame.options.clone(), w.frame.camera.clone(), w.frame.camera.world_to_camera),
+            None => {
+                let o = &self.options;
+                let camera = Camera {
+                    world_to_camera: self.state.ctm,
+                    motion: Vec::new(),
+                    projection: o.projection.clone(),
+                    pre_projection: o.pre_projection,
+                };
+                (o.options.clone(), camera, Matrix::IDENTITY)
+            }
+        };
+        let named = self
+            .state
+            .scoped_spaces
+            .iter()
+            .rev()
+            .chain(self.spaces().iter().rev())
+            .map(|(n, m)| (n.clone(), *m * to_camera))
+            .collect();
+        SpacesNow {
+            options,
+            camera,
+            object_to_camera: self.state.ctm * to_camera,
+            world_to_camera: self.world.as_ref().map(|_| to_camera),
+            shader_to_camera: self.state.attributes.surface.as_ref().map(|s| s.shader_to_world * to_camera),
+            named,
+        }
     }
 
     /// The `CoordinateSystem` spaces in force: the frame's in a world
