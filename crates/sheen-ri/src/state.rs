@@ -216,6 +216,19 @@ impl Renderer {
         self.reader.read_bytes(name, text.as_bytes(), &p.map, &mut *self.scene, &*p.reporter);
     }
 
+    /// A program's own `RiProcedural`, the scene's to subdivide when its
+    /// bound may be seen; registered as the source `name`, shown as `text`.
+    fn procedural(&mut self, p: ForeignProcedural, bound: [f32; 6], name: &str, text: String) {
+        // SAFETY: see `read`.
+        let parts = unsafe { &*self.parts };
+        let len = text.trim_end().len();
+        let file = parts.map.add(name, text);
+        let at = Span::new(file, 0, len);
+        let scene = &mut *self.scene;
+        self.reader
+            .include(&parts.map, &*parts.reporter, |include| scene.program_procedural(p, bound, at, include));
+    }
+
     fn finish(&mut self) {
         self.scene.finish();
     }
@@ -402,6 +415,24 @@ impl Context {
                 true
             }
             _ => false,
+        }
+    }
+
+    /// A program's own `RiProcedural`: handed to the scene, which
+    /// subdivides it when its bound may be seen (in the hider's place:
+    /// Sheen expands procedurals as the scene is read, by their bounds) and
+    /// then frees it. `false` when this context writes RIB or is collecting
+    /// an object or archive: the caller subdivides it at once.
+    pub fn program_procedural(&mut self, p: ForeignProcedural, bound: [f32; 6]) -> bool {
+        match (&mut self.out, &self.block) {
+            (Output::Render(r), None) => {
+                self.calls += 1;
+                let [x0, x1, y0, y1, z0, z1] = bound;
+                let text = format!("RiProcedural(data, [{x0} {x1} {y0} {y1} {z0} {z1}], subdivide, free)\n");
+                r.procedural(p, bound, &format!("<Ri call {}>", self.calls), text);
+                true
+            }
+            _ => self.nested_procedural(p, bound),
         }
     }
 

@@ -336,3 +336,27 @@ fn transform_points_carries_points_between_the_scenes_spaces() {
     assert_eq!(stdout.matches("problem").count(), 3, "{stdout}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_programs_own_procedural_is_subdivided_only_when_its_bound_is_seen() {
+    let dir = scratch("own-procedural");
+    let program = build_test_program("own_procedural", &dir);
+    let (stdout, stderr) = run(&program, &dir, &["own_procedural_c.tif"]);
+    assert_eq!(stderr, "", "the program reported problems");
+    // The one off the image is freed, never subdivided; the one on it is
+    // subdivided with its bound's raster area (32 × 32 pixels) as the
+    // detail, its calls placed by the transformation at the call, then freed.
+    assert_eq!(
+        stdout,
+        "free unseen\nunseen made\nsubdivide seen detail 1024\norigin in raster 32 32\nfree seen\nseen made\n"
+    );
+    let errors =
+        render_rib(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/programs/own_procedural.rib"), &dir);
+    assert!(errors.is_empty(), "{errors:?}");
+    let from_c = std::fs::read(dir.join("own_procedural_c.tif")).unwrap();
+    assert!(
+        from_c == std::fs::read(dir.join("own_procedural_rib.tif")).unwrap(),
+        "the procedural's sphere differs"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

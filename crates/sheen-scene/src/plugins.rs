@@ -189,6 +189,26 @@ impl Scene<'_> {
         drop(unsafe { CString::from_raw(raw) });
     }
 
+    /// A C program's own `RiProcedural` (a subdivide function of its own,
+    /// not one of the standard three), as the request `Procedural` at `at`:
+    /// subdivided when its bound may be seen, as the plug-ins are, and
+    /// freed in any case.
+    pub fn program_procedural(
+        &mut self,
+        p: ForeignProcedural,
+        bound: [f32; 6],
+        at: Span,
+        include: &mut dyn Include,
+    ) {
+        let loc = Loc { request: at, args: &[] };
+        if !self.refused_in_motion("Procedural", loc) && self.world_for("Procedural", loc) {
+            self.foreign_procedural(p, bound, at, "RiProcedural", include);
+        } else if let Some(free) = p.free {
+            // SAFETY: as in `foreign_procedural`.
+            unsafe { free(p.data) };
+        }
+    }
+
     /// Subdivides foreign code in place (when its bound may be seen), with
     /// this scene as the thread's target, then frees its data.
     pub fn foreign_procedural(
