@@ -575,23 +575,16 @@ pub extern "C" fn RiPixelSamples(x: f32, y: f32) {
     simple("RiPixelSamples", |w, at| w.pixel_samples(x, y, at));
 }
 
-/// The name of a standard filter function; a program's own is refused
-/// (Sheen's filters are built in) and gaussian used.
+/// The name of a standard filter function; a program's own cannot be
+/// named in RIB or to the texture maker, and gaussian is used.
 fn filter_name(request: &str, f: Option<FilterFn>, problems: &mut Vec<Problem>) -> &'static str {
-    let known: [(FilterFn, &str); 5] = [
-        (RiGaussianFilter, "gaussian"),
-        (RiBoxFilter, "box"),
-        (RiTriangleFilter, "triangle"),
-        (RiCatmullRomFilter, "catmull-rom"),
-        (RiSincFilter, "sinc"),
-    ];
     match f {
-        Some(f) => match known.iter().find(|(k, _)| *k as usize == f as usize) {
-            Some((_, n)) => n,
+        Some(f) => match standard_filter(f) {
+            Some(n) => n,
             None => {
                 problems.push(Problem::warning(
                     RIE_UNIMPLEMENT,
-                    format!("{request}: Sheen cannot call a program's own filter function; using RiGaussianFilter"),
+                    format!("{request}: a program's own filter function cannot be used here (only by RiPixelFilter in a context that renders); using RiGaussianFilter"),
                 ));
                 "gaussian"
             }
@@ -606,10 +599,28 @@ fn filter_name(request: &str, f: Option<FilterFn>, problems: &mut Vec<Problem>) 
     }
 }
 
+/// The RIB name of one of the standard filter functions.
+fn standard_filter(f: FilterFn) -> Option<&'static str> {
+    let known: [(FilterFn, &str); 5] = [
+        (RiGaussianFilter, "gaussian"),
+        (RiBoxFilter, "box"),
+        (RiTriangleFilter, "triangle"),
+        (RiCatmullRomFilter, "catmull-rom"),
+        (RiSincFilter, "sinc"),
+    ];
+    known.iter().find(|(k, _)| *k as usize == f as usize).map(|(_, n)| *n)
+}
+
 #[no_mangle]
 pub extern "C" fn RiPixelFilter(filter: Option<FilterFn>, xwidth: f32, ywidth: f32) {
     with_context("RiPixelFilter", |c, st| {
-        let name = filter_name("RiPixelFilter", filter, &mut st.problems);
+        // A function of the program's own is called by the renderer, as
+        // the standard ones are (Sheen's own copies of those are used).
+        let own = filter.filter(|f| standard_filter(*f).is_none()).and_then(|f| c.program_filter(f));
+        let name = match &own {
+            Some(n) => n.as_str(),
+            None => filter_name("RiPixelFilter", filter, &mut st.problems),
+        };
         c.emit(&mut st.problems, |w, at, _| w.pixel_filter(name, xwidth, ywidth, at));
     });
 }
@@ -938,14 +949,25 @@ pub extern "C" fn RiSkew(angle: f32, dx1: f32, dy1: f32, dz1: f32, dx2: f32, dy2
     simple("RiSkew", |w, at| w.skew(angle, [dx1, dy1, dz1], [dx2, dy2, dz2], at));
 }
 
-/// Transformation shaders are not part of Sheen: reported, ignored.
+/// `RiDeformation`: read as the RIB request `Deformation`, which the scene
+/// accepts and ignores with one located warning (Sheen has no
+/// transformation shaders); written as it is to a RIB file.
 #[no_mangle]
-pub unsafe extern "C" fn RiDeformationV(_name: Str, _n: i32, _tokens: Tokens, _parms: Parms) {
-    with_context("RiDeformation", |_, st| {
-        st.problems.push(Problem::warning(
-            RIE_UNIMPLEMENT,
-            "RiDeformation: Sheen has no transformation shaders; ignored",
-        ))
+pub unsafe extern "C" fn RiDeformationV(name: Str, n: i32, tokens: Tokens, parms: Parms) {
+    const R: &str = "RiDeformation";
+    with_context(R, |c, st| {
+        let name = shader_name(name);
+        let params = param_list(c, st, R, Owner::Request("deformation"), n, tokens, parms);
+        let args = [sheen_rib::Arg::Str(name)];
+        c.emit(&mut st.problems, |w, at, _| {
+            w.other(&sheen_rib::GenericRequest {
+                name: "Deformation",
+                known: true,
+                args: &args,
+                params: &params,
+                loc: at,
+            })
+        });
     });
 }
 
@@ -971,21 +993,38 @@ pub unsafe extern "C" fn RiCoordSysTransform(space: Str) {
     space_call("RiCoordSysTransform", space, |w, s, at| w.coord_sys_transform(s, at));
 }
 
-/// Only between a space and itself (the points are returned as they are);
-/// otherwise NULL, reported: the scene's spaces are not queried yet.
+/// `RiTransformPoints`: the `n` points transformed in place from space
+/// `from` to space `to` (rib.md §6.3), and `points` returned; NULL, with the
+/// reason through the error handler, when either space is unknown or a
+/// matrix cannot be inverted (the points are then left as they were).
 #[no_mangle]
 pub unsafe extern "C" fn RiTransformPoints(from: Str, to: Str, n: i32, points: *mut f32) -> *mut f32 {
-    with_context("RiTransformPoints", |_, st| {
-        let from = get!(st, name("RiTransformPoints", "the space from", from));
-        let to = get!(st, name("RiTransformPoints", "the space to", to));
-        if from == to && !points.is_null() && n >= 0 {
-            return points;
+    const R: &str = "RiTransformPoints";
+    with_context(R, |c, st| {
+        let from = get!(st, name(R, "the space from", from));
+        let to = get!(st, name(R, "the space to", to));
+        if n < 0 {
+            st.problems.push(Problem::error(RIE_RANGE, format!("{R}: {n} points; nothing is transformed")));
+            return std::ptr::null_mut();
         }
-        st.problems.push(Problem::error(
-            RIE_UNIMPLEMENT,
-            format!("RiTransformPoints: Sheen cannot transform points from \"{from}\" to \"{to}\" for a program yet"),
-        ));
-        std::ptr::null_mut()
+        let p: &mut [f32] = if n == 0 {
+            &mut []
+        } else if points.is_null() {
+            st.problems.push(Problem::error(RIE_MISSINGDATA, format!("{R}: the points are NULL")));
+            return std::ptr::null_mut();
+        } else {
+            std::slice::from_raw_parts_mut(points, 3 * n as usize)
+        };
+        match c.transform_points(&from, &to, p) {
+            Ok(()) => points,
+            Err(why) => {
+                st.problems.push(Problem::error(
+                    RIE_BADTOKEN,
+                    format!("{R}: cannot transform from \"{from}\" to \"{to}\": {why}; NULL is returned"),
+                ));
+                std::ptr::null_mut()
+            }
+        }
     })
 }
 
@@ -1514,12 +1553,13 @@ unsafe fn standard_procedural(kind: &str, nargs: usize, data: *mut c_void, bound
 }
 
 /// `RiProcedural`: the three standard procedurals become RIB `Procedural`
-/// requests (read, run or loaded where the scene needs them); a program's
-/// own subdivide function is called at once, with `RI_INFINITY` for the
-/// detail, inside an attribute block, and then its free function — except
-/// when a plug-in's `Subdivide` makes the call: then the scene running the
-/// plug-in subdivides it where its bound may be seen, with the bound's
-/// raster area as the detail, as it does the plug-in itself.
+/// requests (read, run or loaded where the scene needs them). A program's
+/// own subdivide function is the scene's to call, as it calls a plug-in's:
+/// only when the bound may be seen, inside an attribute block, with the
+/// bound's raster area as the detail, and the free function after (or
+/// alone, when the bound is never seen). Where there is no scene to wait —
+/// a context writing RIB, or an object or archive block being collected —
+/// it is called at once, with `RI_INFINITY` for the detail, then freed.
 #[no_mangle]
 pub unsafe extern "C" fn RiProcedural(
     data: *mut c_void,
@@ -1553,16 +1593,18 @@ pub unsafe extern "C" fn RiProcedural(
     if let Some((_, kind, nargs)) = standard.iter().find(|(s, _, _)| *s as usize == f) {
         standard_procedural(kind, *nargs, data, b);
     } else {
-        // Inside a plug-in's Subdivide, the scene running it subdivides this
-        // one in turn, by its bound, and frees it.
         let foreign =
             ForeignProcedural { data, subdivide, free: free.map(|f| f as sheen_scene::plugins::FreeFn) };
-        if with_context(R, |c, _| c.nested_procedural(foreign, b)) {
-            return;
+        // `None`: no context (reported), or one stopped by RiErrorAbort.
+        match with_context(R, |c, _| Some(c.program_procedural(foreign, b))) {
+            Some(true) => return,
+            Some(false) => {
+                RiAttributeBegin();
+                subdivide(data, INFINITY);
+                RiAttributeEnd();
+            }
+            None => {}
         }
-        RiAttributeBegin();
-        subdivide(data, INFINITY);
-        RiAttributeEnd();
     }
     if let Some(free) = free {
         free(data);

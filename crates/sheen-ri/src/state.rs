@@ -290,6 +290,9 @@ pub struct Context {
     pub color_samples: i32,
     /// `RiErrorAbort` has stopped this context: calls are ignored.
     pub stopped: bool,
+    /// The program's own filter functions given to `RiPixelFilter`, by
+    /// address: the n-th is the scene's "program filter n".
+    filters: Vec<usize>,
 }
 
 /// A `Loc` for the writer, which does not look at it.
@@ -369,6 +372,7 @@ impl Context {
             objects: 0,
             color_samples: 3,
             stopped: false,
+            filters: Vec::new(),
         }
     }
 
@@ -504,6 +508,21 @@ impl Context {
         let m = crate::spaces::between(&spaces, from, to)?;
         crate::spaces::apply(&m, points);
         Ok(())
+    }
+
+    /// A program's own filter function for `RiPixelFilter`, named for the
+    /// scene to find: the name to send, or `None` where there is no scene
+    /// to tell (a context writing RIB, or foreign code a scene runs).
+    pub fn program_filter(&mut self, f: extern "C" fn(f32, f32, f32, f32) -> f32) -> Option<String> {
+        let Output::Render(r) = &mut self.out else { return None };
+        let known = self.filters.iter().position(|&g| g == f as usize);
+        let n = known.unwrap_or_else(|| {
+            self.filters.push(f as usize);
+            self.filters.len() - 1
+        });
+        let name = format!("program filter {}", n + 1);
+        r.scene.define_program_filter(&name, sheen_scene::ProgramFilter(f));
+        Some(name)
     }
 
     /// Whether this context writes RIB rather than rendering.

@@ -360,3 +360,28 @@ fn a_programs_own_procedural_is_subdivided_only_when_its_bound_is_seen() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_programs_own_filter_function_filters_the_pixels() {
+    let dir = scratch("own-filter");
+    let program = build_test_program("own_filter", &dir);
+    let render = |which: &str, threads: &str| {
+        let file = format!("{which}_{threads}.tif");
+        let out = Command::new(&program)
+            .args([which, &file])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(&dir)
+            .output()
+            .expect("running the program");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success() && stderr.is_empty(), "{which}: {stderr}");
+        std::fs::read(dir.join(file)).unwrap()
+    };
+    // A box written in C is the box filter, whatever the thread count; it
+    // is not the Gaussian that a filter Sheen could not call became.
+    let mine = render("mine", "1");
+    assert!(mine == render("mine", "3"), "the program's filter gives different images on 1 and 3 threads");
+    assert!(mine == render("box", "1"), "the program's box differs from RiBoxFilter");
+    assert!(mine != render("gaussian", "1"), "the program's box renders as the Gaussian");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -336,6 +336,8 @@ pub(crate) static REQUESTS: &[RequestDef] = &[
     def("Displacement", SHADER, true, |ri, c| ri.displacement(c.str(0), c.params, c.loc)),
     def("Atmosphere", SHADER, true, |ri, c| ri.atmosphere(c.str(0), c.params, c.loc)),
     def("Interior", SHADER, true, |ri, c| ri.interior(c.str(0), c.params, c.loc)),
+    // RI 3.2's transformation shaders (obsolete; no renderer of today has them).
+    def("Deformation", SHADER, true, other),
     def("Exterior", SHADER, true, |ri, c| ri.exterior(c.str(0), c.params, c.loc)),
     def("ShaderLayer", &[Str("type"), Str("name"), Str("layername")], true, other),
     def(

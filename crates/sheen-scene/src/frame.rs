@@ -67,7 +67,33 @@ pub enum FilterKind {
     SeparableCatmullRom,
     BlackmanHarris,
     Lanczos,
+    /// A C program's own filter function (`RiPixelFilter(myfilter, …)`).
+    Program(ProgramFilter),
 }
+
+/// A filter function a C program passed to `RiPixelFilter`, with RI 3.2's
+/// signature `RtFloat f(RtFloat x, RtFloat y, RtFloat xwidth, RtFloat
+/// ywidth)`: the weight of a sample at offset (x, y) pixels from the
+/// pixel's centre. Called from every render thread, as RenderMan calls it,
+/// so it must be a plain function of its arguments.
+#[derive(Clone, Copy, Debug)]
+pub struct ProgramFilter(pub extern "C" fn(f32, f32, f32, f32) -> f32);
+
+impl ProgramFilter {
+    #[inline]
+    pub fn weight(self, x: f32, y: f32, xwidth: f32, ywidth: f32) -> f32 {
+        (self.0)(x, y, xwidth, ywidth)
+    }
+}
+
+/// The same function is the same filter.
+impl PartialEq for ProgramFilter {
+    fn eq(&self, other: &ProgramFilter) -> bool {
+        self.0 as usize == other.0 as usize
+    }
+}
+
+impl Eq for ProgramFilter {}
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PixelFilter {

@@ -371,7 +371,8 @@ impl Scene<'_> {
             self.error("`PixelFilter` widths must be more than 0 and at most 32 pixels", at.arg(1));
             return;
         }
-        let kind = NAMES.iter().find(|(n, _)| *n == name).map(|(_, k)| *k).unwrap_or_else(|| {
+        let program = self.program_filters.get(name).map(|f| FilterKind::Program(*f));
+        let kind = NAMES.iter().find(|(n, _)| *n == name).map(|(_, k)| *k).or(program).unwrap_or_else(|| {
             let mut d = Diagnostic::warning(format!("unknown pixel filter `{name}`; using \"gaussian\""))
                 .at(at.arg(0));
             if let Some(s) = closest_name(name, NAMES.iter().map(|(n, _)| *n)) {

@@ -200,6 +200,9 @@ pub struct Scene<'a> {
     pub(crate) instancing: Option<InstanceOf>,
     /// `ObjectInstance` requests so far.
     pub(crate) copies: u32,
+    /// Filter functions of a C program, by the names `PixelFilter` gives
+    /// them ([`Scene::define_program_filter`]).
+    pub(crate) program_filters: HashMap<String, ProgramFilter>,
 }
 
 impl<'a> Scene<'a> {
@@ -247,6 +250,7 @@ impl<'a> Scene<'a> {
             motion: None,
             branches: Vec::new(),
             programs: HashMap::new(),
+            program_filters: HashMap::new(),
             plugins: HashMap::new(),
             said: HashSet::new(),
             outside_world: false,
@@ -367,6 +371,13 @@ impl<'a> Scene<'a> {
             span,
             format!("later `{request}` requests are ignored without a warning"),
         );
+    }
+
+    /// Names a C program's filter function for `PixelFilter` requests
+    /// (the C library sends `RiPixelFilter(myfilter, …)` as `PixelFilter
+    /// "<name>" …`).
+    pub fn define_program_filter(&mut self, name: &str, f: ProgramFilter) {
+        self.program_filters.insert(name.to_string(), f);
     }
 
     pub(crate) fn attrs(&mut self) -> &mut Attributes {
@@ -1236,6 +1247,16 @@ impl Ri for Scene<'_> {
     }
 
     fn other(&mut self, r: &GenericRequest) {
+        // RI 3.2's transformation shaders: not in Sheen's shading language
+        // (nor in PRMan's or Aqsis's of today); said once, the request ignored.
+        if r.name == "Deformation" {
+            return self.warn_once(
+                "unsupported Deformation".to_string(),
+                "`Deformation` is ignored: Sheen has no transformation (deformation) shaders; deform the geometry itself, or displace it with a `Displacement` shader".to_string(),
+                r.loc.request,
+                "later `Deformation` requests are ignored without a warning".to_string(),
+            );
+        }
         // Unknown requests were warned about by the reader.
         if r.known && !self.layer_request(r) {
             self.unsupported(r.name, r.loc.request);

@@ -31,6 +31,7 @@ impl Filter {
             return 0.0;
         }
         match self.kind {
+            FilterKind::Program(f) => f.weight(x, y, self.xwidth, self.ywidth),
             FilterKind::CatmullRom => catmull_rom((x * x + y * y).sqrt()),
             FilterKind::Disk => {
                 let e = (x / hx) * (x / hx) + (y / hy) * (y / hy);
@@ -87,12 +88,17 @@ impl Filter {
                 normalised_sinc(t) * normalised_sinc(t * 0.5)
             }
             // Not separable: never asked for one axis.
-            FilterKind::CatmullRom | FilterKind::Disk | FilterKind::Bessel => 0.0,
+            FilterKind::CatmullRom | FilterKind::Disk | FilterKind::Bessel | FilterKind::Program(_) => 0.0,
         }
     }
 
+    /// A program's own filter is a function of x and y together, called
+    /// for every sample and pixel it reaches.
     fn separable(&self) -> bool {
-        !matches!(self.kind, FilterKind::CatmullRom | FilterKind::Disk | FilterKind::Bessel)
+        !matches!(
+            self.kind,
+            FilterKind::CatmullRom | FilterKind::Disk | FilterKind::Bessel | FilterKind::Program(_)
+        )
     }
 
     /// Whole pixels the sample region must extend beyond a bucket so that
