@@ -35,9 +35,8 @@ type Str = *const c_char;
 pub type FilterFn = extern "C" fn(f32, f32, f32, f32) -> f32;
 pub type SubdivFn = extern "C" fn(*mut c_void, f32);
 pub type FreeFn = extern "C" fn(*mut c_void);
-/// `RtArchiveCallback` (variadic in C; never called, so its exact type
-/// does not matter here).
-pub type ArchiveCallback = *const c_void;
+/// `RtArchiveCallback`: `RtVoid (*)(RtToken type, char *format, ...)`.
+pub type ArchiveCallback = Option<unsafe extern "C" fn(*const c_char, *const c_char, ...)>;
 
 /// `RI_INFINITY`.
 const INFINITY: f32 = 1.0e38;
@@ -470,18 +469,36 @@ pub extern "C" fn RiArchiveEnd() {
     });
 }
 
-/// `RiReadArchive`: the callback (for the archive's comments) is not called.
+/// `RiReadArchive`: the archive is read (or `ReadArchive` written), and
+/// then the callback, when there is one, is called for every comment read
+/// in it — `callback("comment", "%s", text)` for `#text`,
+/// `callback("structure", "%s", text)` for `##text`, as `RiArchiveRecord`
+/// would write them back — in order, archives it reads included. It is
+/// called after the reading, with no call under way, so it may call the
+/// interface itself (to copy the comments into a RIB file, say).
 #[no_mangle]
 pub unsafe extern "C" fn RiReadArchiveV(
     name: Str,
-    _callback: ArchiveCallback,
+    callback: ArchiveCallback,
     n: i32,
     tokens: Tokens,
     parms: Parms,
 ) {
+    let mut comments = Vec::new();
     named_call("RiReadArchive", Some("archive"), name, n, tokens, parms, |c, _, name, params, problems| {
-        c.emit(problems, |w, at, inc| w.read_archive(name, params, at, inc));
+        let mut read = |c: &mut Context| c.emit(problems, |w, at, inc| w.read_archive(name, params, at, inc));
+        if callback.is_some() {
+            comments = c.with_comments(read);
+        } else {
+            read(c);
+        }
     });
+    let Some(callback) = callback else { return };
+    for (structure, text) in comments {
+        let kind: &[u8] = if structure { b"structure\0" } else { b"comment\0" };
+        let text = CString::new(text.replace('\0', " ")).unwrap_or_default();
+        callback(kind.as_ptr().cast(), b"%s\0".as_ptr().cast(), text.as_ptr());
+    }
 }
 
 /// `RiArchiveRecord` after its C half formatted the text: a comment

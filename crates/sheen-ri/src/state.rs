@@ -112,7 +112,8 @@ fn code_of(d: &Diagnostic) -> i32 {
         RIE_NESTING
     } else if m.contains("handle") {
         RIE_BADHANDLE
-    } else if m.contains("not supported") || m.contains("has no display driver") {
+    } else if m.contains("not supported") || m.contains("has no display driver") || m.contains("Sheen has no")
+    {
         RIE_UNIMPLEMENT
     } else if m.contains("needs") || m.contains("must") {
         RIE_CONSISTENCY
@@ -523,6 +524,25 @@ impl Context {
         let name = format!("program filter {}", n + 1);
         r.scene.define_program_filter(&name, sheen_scene::ProgramFilter(f));
         Some(name)
+    }
+
+    /// Runs `f` (which sends a `ReadArchive`) with the reader telling of
+    /// every comment it reads: the comments (structure comment or not, the
+    /// text after the `#`s), in order. None where nothing is read now (a
+    /// context writing RIB, a block being collected, foreign code).
+    pub fn with_comments(&mut self, f: impl FnOnce(&mut Context)) -> Vec<(bool, String)> {
+        let kept = Rc::new(RefCell::new(Vec::new()));
+        if let (Output::Render(r), None) = (&mut self.out, &self.block) {
+            let k = kept.clone();
+            r.reader.listen_to_comments(Some(Box::new(move |structure: bool, text: &str| {
+                k.borrow_mut().push((structure, text.to_string()))
+            })));
+        }
+        f(self);
+        if let Output::Render(r) = &mut self.out {
+            r.reader.listen_to_comments(None);
+        }
+        kept.take()
     }
 
     /// Whether this context writes RIB rather than rendering.

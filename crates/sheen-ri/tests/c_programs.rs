@@ -75,8 +75,18 @@ fn build_from(source: &Path, dir: &Path, shared: bool) -> PathBuf {
     out
 }
 
+/// A command running a program built here, with the library this test
+/// was built with: cargo's `LD_LIBRARY_PATH`, which the dynamic loader
+/// reads before the program's rpath, may list `target/release` first, where
+/// an older `cargo build` may have left an older `libsheen_ri.so`.
+fn program_command(program: &Path) -> Command {
+    let mut cmd = Command::new(program);
+    cmd.env("LD_LIBRARY_PATH", library_dir());
+    cmd
+}
+
 fn run(program: &Path, dir: &Path, args: &[&str]) -> (String, String) {
-    let output = Command::new(program).args(args).current_dir(dir).output().expect("running the program");
+    let output = program_command(program).args(args).current_dir(dir).output().expect("running the program");
     let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
     let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
     assert!(output.status.success(), "{} failed: {stderr}", program.display());
@@ -367,7 +377,7 @@ fn a_programs_own_filter_function_filters_the_pixels() {
     let program = build_test_program("own_filter", &dir);
     let render = |which: &str, threads: &str| {
         let file = format!("{which}_{threads}.tif");
-        let out = Command::new(&program)
+        let out = program_command(&program)
             .args([which, &file])
             .env("RAYON_NUM_THREADS", threads)
             .current_dir(&dir)
@@ -383,5 +393,38 @@ fn a_programs_own_filter_function_filters_the_pixels() {
     assert!(mine == render("mine", "3"), "the program's filter gives different images on 1 and 3 threads");
     assert!(mine == render("box", "1"), "the program's box differs from RiBoxFilter");
     assert!(mine != render("gaussian", "1"), "the program's box renders as the Gaussian");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn read_archive_hands_the_archives_comments_to_the_callback() {
+    let dir = scratch("read-archive");
+    let program = build_test_program("read_archive", &dir);
+    let (stdout, stderr) = run(&program, &dir, &[]);
+    assert_eq!(stderr, "");
+    let mut lines = stdout.lines();
+    let records: Vec<&str> = lines.by_ref().take(6).collect();
+    assert_eq!(
+        records,
+        [
+            "structure [RenderMan RIB-Structure 1.1]",
+            "comment [ the lamp]",
+            "comment [ a trailing one]",
+            "comment [the shade]",
+            "structure [EndOfLamp]",
+            "without a callback",
+        ]
+    );
+    // RiDeformation: one located warning, however many calls.
+    let rest: Vec<&str> = lines.collect();
+    assert_eq!(rest.len(), 1, "{stdout}");
+    assert!(
+        rest[0].starts_with(
+            "problem 12 1: warning: `Deformation` is ignored: Sheen has no transformation (deformation) shaders"
+        ) && rest[0].contains("<Ri call ")
+            && rest[0].contains("Deformation \"twist\""),
+        "{}",
+        rest[0]
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -51,6 +51,10 @@ pub(crate) struct Lexer<'a> {
     strings: HashMap<u16, String>,
     /// Where the last line whose quotes were counted ends.
     checked_to: usize,
+    /// The comments passed over since the last [`Lexer::take_comments`]
+    /// (byte ranges, `#` included), when they are asked for
+    /// (`RiReadArchive`'s callback); `None` when they are not kept.
+    comments: Option<Vec<(usize, usize)>>,
 }
 
 /// An array being read: integers until the first real (rib.md §1).
@@ -166,7 +170,28 @@ impl<'a> Lexer<'a> {
             requests: HashMap::new(),
             strings: HashMap::new(),
             checked_to: 0,
+            comments: None,
         }
+    }
+
+    /// Keeps the comments passed over from now on, for [`Lexer::take_comments`].
+    pub fn keep_comments(&mut self) {
+        self.comments.get_or_insert_with(Vec::new);
+    }
+
+    /// The comments passed over since the last call, in order: each one's
+    /// text after its `#` (or `##`) and whether it was a structure comment
+    /// (`##`).
+    pub fn take_comments(&mut self) -> Vec<(bool, String)> {
+        let Some(kept) = self.comments.as_mut() else { return Vec::new() };
+        kept.drain(..)
+            .map(|(start, end)| {
+                let text = &self.bytes[start..end];
+                let structure = text.starts_with(b"##");
+                let body = &text[if structure { 2 } else { 1 }..];
+                (structure, String::from_utf8_lossy(body).into_owned())
+            })
+            .collect()
     }
 
     /// Built here rather than by `Span::new`: a call into another crate
@@ -201,8 +226,12 @@ impl<'a> Lexer<'a> {
             if is_space(b) {
                 self.pos += 1;
             } else if b == b'#' {
+                let start = self.pos;
                 while self.pos < self.bytes.len() && !matches!(self.bytes[self.pos], b'\n' | b'\r') {
                     self.pos += 1;
+                }
+                if let Some(kept) = &mut self.comments {
+                    kept.push((start, self.pos));
                 }
             } else {
                 break;

@@ -35,7 +35,7 @@ mod writer;
 pub use decl::{parse_declaration, standard_declaration, Decl, DeclSource, DeclType, Dictionary, VarClass};
 pub use filter::ErrorFilter;
 pub use params::{Param, ParamList, Values};
-pub use reader::Reader;
+pub use reader::{CommentListener, Reader};
 pub use ri::{
     Arg, BasisArg, BlobbyArgs, ErrorHandler, GenericRequest, Handle, Include, Loc, Make, NuPatchArgs,
     Recording, Ri, SubdivisionArgs, TrimCurveArgs,

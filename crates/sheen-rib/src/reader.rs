@@ -45,7 +45,14 @@ pub struct Reader {
     skipping_frame: bool,
     /// Every `FrameBegin` number met, chosen or not, in order.
     frames_seen: Vec<i32>,
+    /// Told of each comment read (structure comment or not, its text after
+    /// the `#`s), while `RiReadArchive`'s callback wants them.
+    comments: Option<CommentListener>,
 }
+
+/// Told of each comment the reader passes over: whether it is a structure
+/// comment (`##`) and its text after the `#`s.
+pub type CommentListener = Box<dyn FnMut(bool, &str)>;
 
 impl Default for Reader {
     fn default() -> Reader {
@@ -431,7 +438,32 @@ impl Reader {
             frames: None,
             skipping_frame: false,
             frames_seen: Vec::new(),
+            comments: None,
         }
+    }
+
+    /// Tells `listener` of every comment read from now on, in every file
+    /// and archive (`None`: no longer); the listener set before is returned.
+    /// Comments inside recorded blocks (`ObjectBegin`, `ArchiveBegin`) are
+    /// told when the block is read, not when it is replayed.
+    pub fn listen_to_comments(&mut self, listener: Option<CommentListener>) -> Option<CommentListener> {
+        std::mem::replace(&mut self.comments, listener)
+    }
+
+    /// Runs `f` with this reader as the [`Include`] of a request that was
+    /// not read from RIB (a C program's `RiProcedural`), so that what `f`
+    /// reads is read as this reader reads, problems to `reporter`.
+    pub fn include<R>(
+        &mut self,
+        map: &SourceMap,
+        reporter: &dyn Reporter,
+        f: impl FnOnce(&mut dyn Include) -> R,
+    ) -> R {
+        let handled = ErrorFilter::new(reporter, self.handler);
+        let cx = Context { map, reporter: &handled };
+        let r = f(&mut Includer { reader: self, cx: &cx });
+        self.handler = handled.handler();
+        r
     }
 
     /// Carries out only the frames whose `FrameBegin` number `chosen`
@@ -591,12 +623,21 @@ impl Reader {
     fn read_tokens(&mut self, bytes: &[u8], file: FileId, ri: &mut dyn Ri, cx: &Context) {
         let mut stream =
             Stream { lex: Lexer::new(bytes, file, cx.reporter), pending: None, reporter: cx.reporter };
+        if self.comments.is_some() {
+            stream.lex.keep_comments();
+        }
         let mut items = Vec::new();
         // After one piece of junk between requests, say nothing more until
         // the next request.
         let mut in_junk = false;
         while !self.stopped {
             let tok = stream.next();
+            // The comments before this request, before it is carried out.
+            if let Some(listener) = &mut self.comments {
+                for (structure, text) in stream.lex.take_comments() {
+                    listener(structure, &text);
+                }
+            }
             match tok.kind {
                 TokenKind::Eof => return,
                 kind @ (TokenKind::Word | TokenKind::Request(_)) => {
