@@ -438,6 +438,26 @@ class Ri:
     def ArchiveEnd(self):
         self._send("ArchiveEnd", "ArchiveEnd", block=-1)
 
+    def TransformPoints(self, fromspace, tospace, points):
+        """The points (a sequence of (x, y, z), or a NumPy array of them)
+        carried from space ``fromspace`` to ``tospace`` as the scene stands
+        now: an n x 3 NumPy array of float32. The spaces are those of the C
+        ``RiTransformPoints``; where C returns NULL (an unknown space, a
+        matrix that cannot be inverted) this raises ``SheenError``."""
+        import numpy as np
+
+        for space in (fromspace, tospace):
+            if not isinstance(space, str):
+                raise TypeError(f"TransformPoints: expected a space name, not {type(space).__name__}")
+        flat = _flat(points, "TransformPoints: points")
+        if any(isinstance(x, str) for x in flat) or len(flat) % 3:
+            raise TypeError("TransformPoints: expected points of three numbers each")
+        c = self._current("TransformPoints")
+        out, why = c.transform_points(fromspace, tospace, [float(x) for x in flat])
+        if out is None:
+            raise SheenError(f'TransformPoints: cannot transform from "{fromspace}" to "{tospace}": {why}')
+        return np.array(out, dtype=np.float32).reshape(-1, 3)
+
     def ReadArchive(self, name, callback=None, params=None, **kwargs):
         params = {**(params or {}), **kwargs}
         self._send("ReadArchive", f"ReadArchive {_string(name, 'ReadArchive: name')}"

@@ -281,6 +281,18 @@ impl Context {
         (images_to_py(py, images), from_ri(problems))
     }
 
+    /// `TransformPoints`: the points (x, y, z after one another) carried
+    /// from space `from` to space `to` as the scene stands now, or why not.
+    fn transform_points(&mut self, from: &str, to: &str, mut points: Vec<f32>) -> (Option<Vec<f32>>, String) {
+        let Some(c) = self.inner.as_mut() else {
+            return (None, "the context has ended (End was called)".to_string());
+        };
+        match c.transform_points(from, to, &mut points) {
+            Ok(()) => (Some(points), String::new()),
+            Err(why) => (None, why),
+        }
+    }
+
     /// Whether `End` has been called.
     fn ended(&self) -> bool {
         self.inner.is_none()

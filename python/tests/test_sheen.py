@@ -188,3 +188,35 @@ def test_a_compiled_procedural_adds_its_spheres(tmp_path, monkeypatch):
     assert (tmp_path / "spheres_procedural.tif").read_bytes() == (tmp_path / "spheres.tif").read_bytes()
     with pytest.raises(sheen.SheenError, match="there is no procedural plug-in `trees.so`"):
         sheen.render('WorldBegin\nProcedural "DynamicLoad" ["trees" ""] [-1 1 -1 1 -1 1]\nWorldEnd\n')
+
+
+def test_transform_points_between_the_scenes_spaces():
+    # Worked by hand (as crates/sheen-ri/tests/c_programs.rs does for C):
+    # object (1, 0, 0) scaled by 2, turned 90 degrees about z, moved by
+    # (1, 2, 3): world (1, 4, 3); camera 5 back: (1, 4, 8); fov 90 on a 2:1
+    # image of screen window x -2..2, y -1..1: raster (106.25, 25).
+    ri = sheen.Ri()
+    ri.Begin(ri.RENDER)
+    ri.Format(200, 100, 1)
+    ri.Projection(ri.PERSPECTIVE, {ri.FOV: 90})
+    ri.Clipping(1, 100)
+    ri.Translate(0, 0, 5)
+    ri.WorldBegin()
+    ri.Translate(1, 2, 3)
+    ri.CoordinateSystem("mine")
+    ri.Rotate(90, 0, 0, 1)
+    ri.Scale(2, 2, 2)
+    world = ri.TransformPoints("object", "world", np.array([[1, 0, 0], [0, 0, 0]]))
+    assert world.shape == (2, 3) and world.dtype == np.float32
+    assert np.allclose(world, [[1, 4, 3], [1, 2, 3]], atol=1e-5)
+    depth = 100 / 99 * (1 - 1 / 8)
+    assert np.allclose(ri.TransformPoints("object", "raster", [(1, 0, 0)]), [[106.25, 25, depth]], atol=1e-4)
+    assert np.allclose(ri.TransformPoints("world", "mine", [0, 0, 0]), [[-1, -2, -3]], atol=1e-5)
+    with pytest.raises(sheen.SheenError, match="there is no coordinate system called `nowhere`"):
+        ri.TransformPoints("object", "nowhere", [1, 2, 3])
+    with pytest.raises(TypeError):
+        ri.TransformPoints("object", "world", [1, 2])
+    with pytest.raises(TypeError):
+        ri.TransformPoints("object", 3, [1, 2, 3])
+    ri.WorldEnd()
+    ri.End()
