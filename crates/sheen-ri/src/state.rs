@@ -104,7 +104,11 @@ fn code_of(d: &Diagnostic) -> i32 {
     let m = d.message.as_str();
     if m.contains("no shader called") {
         RIE_NOSHADER
-    } else if m.contains("cannot read") || m.contains("cannot open") || m.contains("no such file") {
+    } else if m.contains("cannot read")
+        || m.contains("cannot open")
+        || m.contains("no such file")
+        || (m.starts_with("there is no ") && (m.contains(" file `") || m.contains("plug-in")))
+    {
         RIE_NOFILE
     } else if m.contains("cannot write") {
         RIE_SYSTEM

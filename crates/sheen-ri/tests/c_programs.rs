@@ -358,7 +358,8 @@ fn a_programs_own_procedural_is_subdivided_only_when_its_bound_is_seen() {
     // detail, its calls placed by the transformation at the call, then freed.
     assert_eq!(
         stdout,
-        "free unseen\nunseen made\nsubdivide seen detail 1024\norigin in raster 32 32\nfree seen\nseen made\n"
+        "free unseen\nunseen made\nsubdivide seen detail 1024\norigin in raster 32 32\nfree seen\nseen made\n\
+         problem 3 2: error: there is no procedural plug-in `nosuch.so` (searched: .)\n"
     );
     let errors =
         render_rib(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/programs/own_procedural.rib"), &dir);

@@ -3,7 +3,8 @@
  * of radius 0.5 in a 64x64 orthographic view of -1..1) and one far off the
  * image. Prints each call of the subdivide and free functions, with the
  * detail given and, from inside the subdivision, where the procedural's
- * origin lands in raster space.
+ * origin lands in raster space; then asks for a DynamicLoad plug-in that
+ * does not exist, and prints the first line of each message.
  *
  *   own_procedural image.tif
  */
@@ -18,6 +19,12 @@ static RtVoid subdivide(RtPointer data, RtFloat detail) {
     RiSphere(0.5f, -0.5f, 0.5f, 360.0f, RI_NULL);
 }
 
+static RtVoid say(RtInt code, RtInt severity, char *message) {
+    size_t n = 0;
+    while (message[n] && message[n] != '\n') n++;
+    printf("problem %d %d: %.*s\n", (int)code, (int)severity, (int)n, message);
+}
+
 static RtVoid release(RtPointer data) {
     printf("free %s\n", (const char *)data);
 }
@@ -25,6 +32,8 @@ static RtVoid release(RtPointer data) {
 int main(int argc, char **argv) {
     RtBound seen = {-0.5f, 0.5f, -0.5f, 0.5f, -0.5f, 0.5f};
     RtBound unseen = {10.0f, 11.0f, -0.5f, 0.5f, -0.5f, 0.5f};
+    RtString missing[2] = {"nosuch", ""};
+    RiErrorHandler(say);
     RiBegin(RI_NULL);
     RiFormat(64, 64, 1.0f);
     RiDisplay(argc > 1 ? argv[1] : "own_procedural.tif", RI_FILE, RI_RGBA, RI_NULL);
@@ -37,6 +46,8 @@ int main(int argc, char **argv) {
     printf("unseen made\n");
     RiProcedural((RtPointer) "seen", seen, subdivide, release);
     printf("seen made\n");
+    /* A plug-in that is not there: one message, the render goes on. */
+    RiProcedural((RtPointer)missing, seen, RiProcDynamicLoad, NULL);
     RiWorldEnd();
     RiEnd();
     return 0;
