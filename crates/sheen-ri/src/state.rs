@@ -104,7 +104,11 @@ fn code_of(d: &Diagnostic) -> i32 {
     let m = d.message.as_str();
     if m.contains("no shader called") {
         RIE_NOSHADER
-    } else if m.contains("cannot read") || m.contains("cannot open") || m.contains("no such file") {
+    } else if m.contains("cannot read")
+        || m.contains("cannot open")
+        || m.contains("no such file")
+        || (m.starts_with("there is no ") && (m.contains(" file `") || m.contains("plug-in")))
+    {
         RIE_NOFILE
     } else if m.contains("cannot write") {
         RIE_SYSTEM
@@ -112,7 +116,8 @@ fn code_of(d: &Diagnostic) -> i32 {
         RIE_NESTING
     } else if m.contains("handle") {
         RIE_BADHANDLE
-    } else if m.contains("not supported") || m.contains("has no display driver") {
+    } else if m.contains("not supported") || m.contains("has no display driver") || m.contains("Sheen has no")
+    {
         RIE_UNIMPLEMENT
     } else if m.contains("needs") || m.contains("must") {
         RIE_CONSISTENCY
@@ -216,6 +221,19 @@ impl Renderer {
         self.reader.read_bytes(name, text.as_bytes(), &p.map, &mut *self.scene, &*p.reporter);
     }
 
+    /// A program's own `RiProcedural`, the scene's to subdivide when its
+    /// bound may be seen; registered as the source `name`, shown as `text`.
+    fn procedural(&mut self, p: ForeignProcedural, bound: [f32; 6], name: &str, text: String) {
+        // SAFETY: see `read`.
+        let parts = unsafe { &*self.parts };
+        let len = text.trim_end().len();
+        let file = parts.map.add(name, text);
+        let at = Span::new(file, 0, len);
+        let scene = &mut *self.scene;
+        self.reader
+            .include(&parts.map, &*parts.reporter, |include| scene.program_procedural(p, bound, at, include));
+    }
+
     fn finish(&mut self) {
         self.scene.finish();
     }
@@ -277,6 +295,9 @@ pub struct Context {
     pub color_samples: i32,
     /// `RiErrorAbort` has stopped this context: calls are ignored.
     pub stopped: bool,
+    /// The program's own filter functions given to `RiPixelFilter`, by
+    /// address: the n-th is the scene's "program filter n".
+    filters: Vec<usize>,
 }
 
 /// A `Loc` for the writer, which does not look at it.
@@ -356,6 +377,7 @@ impl Context {
             objects: 0,
             color_samples: 3,
             stopped: false,
+            filters: Vec::new(),
         }
     }
 
@@ -405,6 +427,24 @@ impl Context {
         }
     }
 
+    /// A program's own `RiProcedural`: handed to the scene, which
+    /// subdivides it when its bound may be seen (in the hider's place:
+    /// Sheen expands procedurals as the scene is read, by their bounds) and
+    /// then frees it. `false` when this context writes RIB or is collecting
+    /// an object or archive: the caller subdivides it at once.
+    pub fn program_procedural(&mut self, p: ForeignProcedural, bound: [f32; 6]) -> bool {
+        match (&mut self.out, &self.block) {
+            (Output::Render(r), None) => {
+                self.calls += 1;
+                let [x0, x1, y0, y1, z0, z1] = bound;
+                let text = format!("RiProcedural(data, [{x0} {x1} {y0} {y1} {z0} {z1}], subdivide, free)\n");
+                r.procedural(p, bound, &format!("<Ri call {}>", self.calls), text);
+                true
+            }
+            _ => self.nested_procedural(p, bound),
+        }
+    }
+
     /// The calls of foreign code made since the last time.
     fn take_pending(&mut self) -> Vec<Pending> {
         match &mut self.out {
@@ -450,6 +490,63 @@ impl Context {
             (Some(b), Output::InPlace(pending)) => pending.push(Pending::Rib(b.text)),
             _ => {}
         }
+    }
+
+    /// `RiTransformPoints`: `points` (x, y, z after one another) carried
+    /// from space `from` to space `to` as the scene stands now, in place.
+    pub fn transform_points(&mut self, from: &str, to: &str, points: &mut [f32]) -> Result<(), String> {
+        let spaces = match &mut self.out {
+            Output::Render(r) => {
+                // Calls collected for an object or archive block are not in
+                // the scene yet; the spaces are those around the block.
+                r.scene.spaces_now()
+            }
+            Output::InPlace(_) => plugins::in_place(|t| t.spaces_now())
+                .ok_or_else(|| "no scene is running this procedural".to_string())?,
+            Output::Write { .. } => {
+                return Err(
+                    "a context writing RIB has no scene whose spaces it could ask (begin it with RI_NULL to render)"
+                        .to_string(),
+                )
+            }
+        };
+        let m = crate::spaces::between(&spaces, from, to)?;
+        crate::spaces::apply(&m, points);
+        Ok(())
+    }
+
+    /// A program's own filter function for `RiPixelFilter`, named for the
+    /// scene to find: the name to send, or `None` where there is no scene
+    /// to tell (a context writing RIB, or foreign code a scene runs).
+    pub fn program_filter(&mut self, f: extern "C" fn(f32, f32, f32, f32) -> f32) -> Option<String> {
+        let Output::Render(r) = &mut self.out else { return None };
+        let known = self.filters.iter().position(|&g| g == f as usize);
+        let n = known.unwrap_or_else(|| {
+            self.filters.push(f as usize);
+            self.filters.len() - 1
+        });
+        let name = format!("program filter {}", n + 1);
+        r.scene.define_program_filter(&name, sheen_scene::ProgramFilter(f));
+        Some(name)
+    }
+
+    /// Runs `f` (which sends a `ReadArchive`) with the reader telling of
+    /// every comment it reads: the comments (structure comment or not, the
+    /// text after the `#`s), in order. None where nothing is read now (a
+    /// context writing RIB, a block being collected, foreign code).
+    pub fn with_comments(&mut self, f: impl FnOnce(&mut Context)) -> Vec<(bool, String)> {
+        let kept = Rc::new(RefCell::new(Vec::new()));
+        if let (Output::Render(r), None) = (&mut self.out, &self.block) {
+            let k = kept.clone();
+            r.reader.listen_to_comments(Some(Box::new(move |structure: bool, text: &str| {
+                k.borrow_mut().push((structure, text.to_string()))
+            })));
+        }
+        f(self);
+        if let Output::Render(r) = &mut self.out {
+            r.reader.listen_to_comments(None);
+        }
+        kept.take()
     }
 
     /// Whether this context writes RIB rather than rendering.

@@ -37,12 +37,23 @@ fn scratch(name: &str) -> PathBuf {
 /// Compiles `examples/c/<name>.c` into `dir`, against the shared library
 /// (found at run time through the rpath) or the static one.
 fn build(name: &str, dir: &Path, shared: bool) -> PathBuf {
+    build_from(&root().join("examples/c").join(format!("{name}.c")), dir, shared)
+}
+
+/// Compiles `tests/programs/<name>.c` (programs that only the tests run)
+/// into `dir` against the shared library.
+fn build_test_program(name: &str, dir: &Path) -> PathBuf {
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/programs").join(format!("{name}.c"));
+    build_from(&source, dir, true)
+}
+
+fn build_from(source: &Path, dir: &Path, shared: bool) -> PathBuf {
     let lib = library_dir();
-    let source = root().join("examples/c").join(format!("{name}.c"));
+    let name = source.file_stem().expect("a C file").to_string_lossy().into_owned();
     let out = dir.join(if shared { name.to_string() } else { format!("{name}_static") });
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
     let mut cmd = Command::new(cc);
-    cmd.arg(&source)
+    cmd.arg(source)
         .arg("-std=c99")
         .arg("-Wall")
         .arg("-Werror")
@@ -64,8 +75,18 @@ fn build(name: &str, dir: &Path, shared: bool) -> PathBuf {
     out
 }
 
+/// A command running a program built here, with the library this test
+/// was built with: cargo's `LD_LIBRARY_PATH`, which the dynamic loader
+/// reads before the program's rpath, may list `target/release` first, where
+/// an older `cargo build` may have left an older `libsheen_ri.so`.
+fn program_command(program: &Path) -> Command {
+    let mut cmd = Command::new(program);
+    cmd.env("LD_LIBRARY_PATH", library_dir());
+    cmd
+}
+
 fn run(program: &Path, dir: &Path, args: &[&str]) -> (String, String) {
-    let output = Command::new(program).args(args).current_dir(dir).output().expect("running the program");
+    let output = program_command(program).args(args).current_dir(dir).output().expect("running the program");
     let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
     let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
     assert!(output.status.success(), "{} failed: {stderr}", program.display());
@@ -261,6 +282,150 @@ fn mistakes_reach_the_error_handler_and_the_program_survives() {
         first,
         "Surface \"plastic\"\nSphere 1 -1 1 360\nSphere 1 -1 1 360\nErrorHandler \"ignore\"\nSurface \"plastic\"\n\
          ErrorHandler \"print\"\n"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The numbers after `label:` on the program's line for it (`None` for NULL).
+fn numbers(stdout: &str, label: &str) -> Option<Vec<f32>> {
+    let line = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix(&format!("{label}:")))
+        .unwrap_or_else(|| panic!("no line `{label}:` in\n{stdout}"));
+    if line.trim() == "NULL" {
+        return None;
+    }
+    assert!(!line.contains("not in place"), "{label}: {line}");
+    Some(line.split_whitespace().map(|w| w.parse().unwrap()).collect())
+}
+
+#[test]
+fn transform_points_carries_points_between_the_scenes_spaces() {
+    let dir = scratch("transform-points");
+    let program = build_test_program("transform_points", &dir);
+    let (stdout, _) = run(&program, &dir, &[]);
+    let near = |label: &str, want: &[f32]| {
+        let got = numbers(&stdout, label).unwrap_or_else(|| panic!("{label}: NULL\n{stdout}"));
+        assert_eq!(got.len(), want.len(), "{label}: {got:?}");
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() <= 1e-4 * w.abs().max(1.0), "{label}: {got:?}, expected {want:?}");
+        }
+    };
+    // Worked by hand: object (1, 0, 0) scaled by 2, turned 90° about z and
+    // moved by (1, 2, 3) is world (1, 4, 3); the camera is 5 units back, so
+    // camera (1, 4, 8); fov 90° divides x and y by z: screen (1/8, 1/2);
+    // the screen window of a 2:1 image is x −2…2, y −1…1: NDC
+    // ((1/8 + 2)/4, (1 − 1/2)/2) and raster 200 and 100 times that. Screen
+    // z = f/(f − n)·(1 − n/z) with n = 1, f = 100, z = 8.
+    let depth = 100.0 / 99.0 * (1.0 - 1.0 / 8.0);
+    near("object->world", &[1.0, 4.0, 3.0, 1.0, 2.0, 3.0]);
+    near("object->camera", &[1.0, 4.0, 8.0]);
+    near("world->current", &[0.0, 0.0, 5.0]);
+    near("world->mine", &[-1.0, -2.0, -3.0]);
+    near("shader->world", &[1.0, 2.0, 3.0]);
+    near("object->screen", &[0.125, 0.5, depth]);
+    near("object->NDC", &[0.53125, 0.25, depth]);
+    near("object->raster", &[106.25, 25.0, depth]);
+    near("raster->object", &[1.0, 0.0, 0.0]);
+    near("unchanged", &[1.0, 2.0, 3.0]);
+    near("none", &[]);
+    // Before the world block the camera already projects: the view axis
+    // lands on the centre pixel.
+    near("before camera->raster", &[100.0, 50.0, 0.0]);
+    // NULL, and why, through the handler.
+    for label in ["before world->camera", "unknown", "writing"] {
+        assert_eq!(numbers(&stdout, label), None, "{label}");
+    }
+    for why in [
+        "problem 41 2: RiTransformPoints: cannot transform from \"world\" to \"camera\": there is no \"world\" space before RiWorldBegin; NULL is returned",
+        "problem 41 2: RiTransformPoints: cannot transform from \"object\" to \"nowhere\": there is no coordinate system called `nowhere`; NULL is returned",
+        "problem 41 2: RiTransformPoints: cannot transform from \"object\" to \"world\": a context writing RIB has no scene whose spaces it could ask (begin it with RI_NULL to render); NULL is returned",
+    ] {
+        assert!(stdout.contains(why), "`{why}` not in\n{stdout}");
+    }
+    assert_eq!(stdout.matches("problem").count(), 3, "{stdout}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_programs_own_procedural_is_subdivided_only_when_its_bound_is_seen() {
+    let dir = scratch("own-procedural");
+    let program = build_test_program("own_procedural", &dir);
+    let (stdout, stderr) = run(&program, &dir, &["own_procedural_c.tif"]);
+    assert_eq!(stderr, "", "the program reported problems");
+    // The one off the image is freed, never subdivided; the one on it is
+    // subdivided with its bound's raster area (32 × 32 pixels) as the
+    // detail, its calls placed by the transformation at the call, then freed.
+    assert_eq!(
+        stdout,
+        "free unseen\nunseen made\nsubdivide seen detail 1024\norigin in raster 32 32\nfree seen\nseen made\n\
+         problem 3 2: error: there is no procedural plug-in `nosuch.so` (searched: .)\n"
+    );
+    let errors =
+        render_rib(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/programs/own_procedural.rib"), &dir);
+    assert!(errors.is_empty(), "{errors:?}");
+    let from_c = std::fs::read(dir.join("own_procedural_c.tif")).unwrap();
+    assert!(
+        from_c == std::fs::read(dir.join("own_procedural_rib.tif")).unwrap(),
+        "the procedural's sphere differs"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_programs_own_filter_function_filters_the_pixels() {
+    let dir = scratch("own-filter");
+    let program = build_test_program("own_filter", &dir);
+    let render = |which: &str, threads: &str| {
+        let file = format!("{which}_{threads}.tif");
+        let out = program_command(&program)
+            .args([which, &file])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(&dir)
+            .output()
+            .expect("running the program");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success() && stderr.is_empty(), "{which}: {stderr}");
+        std::fs::read(dir.join(file)).unwrap()
+    };
+    // A box written in C is the box filter, whatever the thread count; it
+    // is not the Gaussian that a filter Sheen could not call became.
+    let mine = render("mine", "1");
+    assert!(mine == render("mine", "3"), "the program's filter gives different images on 1 and 3 threads");
+    assert!(mine == render("box", "1"), "the program's box differs from RiBoxFilter");
+    assert!(mine != render("gaussian", "1"), "the program's box renders as the Gaussian");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn read_archive_hands_the_archives_comments_to_the_callback() {
+    let dir = scratch("read-archive");
+    let program = build_test_program("read_archive", &dir);
+    let (stdout, stderr) = run(&program, &dir, &[]);
+    assert_eq!(stderr, "");
+    let mut lines = stdout.lines();
+    let records: Vec<&str> = lines.by_ref().take(6).collect();
+    assert_eq!(
+        records,
+        [
+            "structure [RenderMan RIB-Structure 1.1]",
+            "comment [ the lamp]",
+            "comment [ a trailing one]",
+            "comment [the shade]",
+            "structure [EndOfLamp]",
+            "without a callback",
+        ]
+    );
+    // RiDeformation: one located warning, however many calls.
+    let rest: Vec<&str> = lines.collect();
+    assert_eq!(rest.len(), 1, "{stdout}");
+    assert!(
+        rest[0].starts_with(
+            "problem 12 1: warning: `Deformation` is ignored: Sheen has no transformation (deformation) shaders"
+        ) && rest[0].contains("<Ri call ")
+            && rest[0].contains("Deformation \"twist\""),
+        "{}",
+        rest[0]
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

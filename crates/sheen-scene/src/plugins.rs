@@ -136,6 +136,11 @@ impl InPlace<'_> {
         self.scene.foreign_procedural(p, bound, self.at, &label, self.include);
     }
 
+    /// Where the scene's spaces stand (for `RiTransformPoints`).
+    pub fn spaces_now(&self) -> crate::SpacesNow {
+        self.scene.spaces_now()
+    }
+
     /// A problem the C library found in a call: reported at the `Procedural`.
     pub fn report(&mut self, severity: Severity, message: &str) {
         let message = format!("in the procedural `{}`: {message}", self.label);
@@ -182,6 +187,26 @@ impl Scene<'_> {
         self.foreign_procedural(p, bound, at.request, &label, include);
         // SAFETY: made by `into_raw` above, no longer lent to the plug-in.
         drop(unsafe { CString::from_raw(raw) });
+    }
+
+    /// A C program's own `RiProcedural` (a subdivide function of its own,
+    /// not one of the standard three), as the request `Procedural` at `at`:
+    /// subdivided when its bound may be seen, as the plug-ins are, and
+    /// freed in any case.
+    pub fn program_procedural(
+        &mut self,
+        p: ForeignProcedural,
+        bound: [f32; 6],
+        at: Span,
+        include: &mut dyn Include,
+    ) {
+        let loc = Loc { request: at, args: &[] };
+        if !self.refused_in_motion("Procedural", loc) && self.world_for("Procedural", loc) {
+            self.foreign_procedural(p, bound, at, "RiProcedural", include);
+        } else if let Some(free) = p.free {
+            // SAFETY: as in `foreign_procedural`.
+            unsafe { free(p.data) };
+        }
     }
 
     /// Subdivides foreign code in place (when its bound may be seen), with
