@@ -338,6 +338,7 @@ pub(crate) static REQUESTS: &[RequestDef] = &[
     def("Interior", SHADER, true, |ri, c| ri.interior(c.str(0), c.params, c.loc)),
     def("Exterior", SHADER, true, |ri, c| ri.exterior(c.str(0), c.params, c.loc)),
     def("ShaderLayer", &[Str("type"), Str("name"), Str("layername")], true, other),
+    def("Shader", &[Str("name"), Str("handle")], true, other),
     def(
         "ConnectShaderLayers",
         &[Str("type"), Str("layer1"), Str("variable1"), Str("layer2"), Str("variable2")],

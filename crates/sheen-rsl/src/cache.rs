@@ -23,7 +23,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 /// Bumped whenever the encoding or the IR changes meaning.
-const FORMAT: u32 = 6;
+const FORMAT: u32 = 7;
 const MAGIC: &[u8; 8] = b"SHEENSHC";
 
 /// A compile cache; `compile` is `sheen_rsl::compile` with memory. One cache
@@ -418,6 +418,26 @@ fn encode_code(w: &mut W, c: &Code, files: &[FileId]) {
     c.params.iter().for_each(|r| w.u32(*r));
     w.bool(c.uses_lights);
     w.bool(c.has_illuminate);
+    w.opt(c.body_end);
+    w.u32(c.setup_end);
+    w.u32(c.methods.len() as u32);
+    for m in &c.methods {
+        w.str(&m.name);
+        w.u32(m.params.len() as u32);
+        for p in &m.params {
+            w.str(&p.name);
+            w.u32(p.reg);
+            w.bool(p.output);
+        }
+        w.opt(m.result);
+        w.u32(m.start);
+        w.u32(m.end);
+    }
+    w.u32(c.members.len() as u32);
+    for (name, reg) in &c.members {
+        w.str(name);
+        w.u32(*reg);
+    }
 }
 
 /// Each instruction as its tag and then its operands, in field order; a
@@ -466,6 +486,7 @@ fn encode_inst(w: &mut W, inst: &Inst) {
         Inst::GatherIterEnd { next_pc } => (33, vec![*next_pc]),
         Inst::GatherEnd => (34, vec![]),
         Inst::ArrayOp { op, dst, array, arg } => (35, vec![*op as u32, o(dst), *array, o(arg)]),
+        Inst::CoShader { op, dst, start, len } => (36, vec![*op as u32, o(dst), *start, *len]),
     };
     w.u32(tag);
     w.u32(ops.len() as u32);
@@ -530,6 +551,12 @@ fn decode_inst(r: &mut R) -> Option<Inst> {
             dst: o(1)?,
             array: at(2)?,
             arg: o(3)?,
+        },
+        36 => Inst::CoShader {
+            op: *crate::ir::CoShaderOp::ALL.get(at(0)? as usize)?,
+            dst: o(1)?,
+            start: at(2)?,
+            len: at(3)?,
         },
         _ => return None,
     })
@@ -648,10 +675,34 @@ fn decode_code(r: &mut R) -> Option<Code> {
     }
     c.uses_lights = r.bool()?;
     c.has_illuminate = r.bool()?;
+    c.body_end = r.opt()?;
+    c.setup_end = r.u32()?;
+    for _ in 0..r.len()? {
+        let name = r.str()?;
+        let mut params = vec![];
+        for _ in 0..r.len()? {
+            params.push(crate::ir::MethodParam { name: r.str()?, reg: r.u32()?, output: r.bool()? });
+        }
+        let (result, start, end) = (r.opt()?, r.u32()?, r.u32()?);
+        c.methods.push(crate::ir::MethodEntry { name, params, result, start, end });
+    }
+    for _ in 0..r.len()? {
+        c.members.push((r.str()?, r.u32()?));
+    }
     // A program must be safe to run: every register and jump in range.
     let nregs = c.regs.len() as u32;
     let ninsts = c.insts.len() as u32;
-    let regs_ok = c.args.iter().chain(c.params.iter()).all(|&x| x < nregs)
+    let entries_ok = c.body_end.is_none_or(|e| e <= ninsts)
+        && c.setup_end <= ninsts
+        && c.members.iter().all(|(_, x)| *x < nregs)
+        && c.methods.iter().all(|m| {
+            m.start <= m.end
+                && m.end <= ninsts
+                && m.result.is_none_or(|x| x < nregs)
+                && m.params.iter().all(|p| p.reg < nregs)
+        });
+    let regs_ok = entries_ok
+        && c.args.iter().chain(c.params.iter()).all(|&x| x < nregs)
         && c.consts.iter().all(|(x, _)| *x < nregs)
         && c.globals.iter().all(|(_, x)| *x < nregs);
     (regs_ok && c.insts.iter().all(|i| inst_in_range(i, nregs, ninsts, c.args.len() as u32))).then_some(c)
@@ -692,7 +743,9 @@ fn inst_in_range(i: &Inst, nregs: u32, ninsts: u32, nargs: u32) -> bool {
         }
         Inst::IlluminateEnd { l, cl, ol } => r(l) && r(cl) && r(ol),
         Inst::ParamInit { skip_pc, .. } => pc(skip_pc),
-        Inst::GatherBegin { start, len } => start.checked_add(*len).is_some_and(|e| e <= nargs),
+        Inst::GatherBegin { start, len } | Inst::CoShader { start, len, .. } => {
+            start.checked_add(*len).is_some_and(|e| e <= nargs)
+        }
         Inst::GatherNext { else_pc, exit_pc } => pc(else_pc) && pc(exit_pc),
         Inst::GatherElse { end_pc } => pc(end_pc),
         Inst::GatherIterEnd { next_pc } => pc(next_pc),

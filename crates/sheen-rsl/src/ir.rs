@@ -287,6 +287,85 @@ impl ArrayOpKind {
     }
 }
 
+/// What [`Inst::CoShader`] does: RSL 2.0's co-shaders and lights as shader
+/// objects (rsl2.md §4.2). A shader handle is a uniform string register:
+/// a co-shader's RIB handle, a light's [`light_handle`], or "" for `null`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u32)]
+pub enum CoShaderOp {
+    /// `getshader(handle)`: args `[handle]`.
+    GetShader,
+    /// `getshaders(["category", c])`: args `[]` or `[category]`; `dst` is a
+    /// resizable array of handles.
+    GetShaders,
+    /// `getlight(handle)`: args `[handle]`.
+    GetLight,
+    /// `getlights(["category", c])`, as `GetShaders`.
+    GetLights,
+    /// `getvar(s, name, output v)`: args `[s, name, v]`; `dst` is 1 when
+    /// `s` has a parameter or public member `name` of v's type (v written).
+    GetVar,
+    /// `s->method(args…)`: args `[s, method name, args…]`; each argument
+    /// that the method's own formal declares `output` is written back.
+    Method,
+}
+
+impl CoShaderOp {
+    pub const ALL: [CoShaderOp; 6] = [
+        CoShaderOp::GetShader,
+        CoShaderOp::GetShaders,
+        CoShaderOp::GetLight,
+        CoShaderOp::GetLights,
+        CoShaderOp::GetVar,
+        CoShaderOp::Method,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            CoShaderOp::GetShader => "getshader",
+            CoShaderOp::GetShaders => "getshaders",
+            CoShaderOp::GetLight => "getlight",
+            CoShaderOp::GetLights => "getlights",
+            CoShaderOp::GetVar => "getvar",
+            CoShaderOp::Method => "method",
+        }
+    }
+}
+
+/// The handle value of light number `index` of a grid (lights have RIB
+/// handles of their own, which may clash with co-shaders'): a string no
+/// RIB handle starts with.
+pub fn light_handle(index: usize) -> String {
+    format!("\u{1}light {index}")
+}
+
+/// The light number a handle value made by [`light_handle`] stands for.
+pub fn light_of_handle(handle: &str) -> Option<usize> {
+    handle.strip_prefix("\u{1}light ")?.parse().ok()
+}
+
+/// A public method of a shader class that other shaders may call
+/// (`s->name(args)`): its code is `insts[start..end]`, after the body,
+/// which it runs on the caller's grid and mask with the class instance's
+/// registers; the caller's arguments are copied into the formals first,
+/// the `output` ones back after, and the result is in `result`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MethodEntry {
+    pub name: String,
+    pub params: Vec<MethodParam>,
+    pub result: Option<Reg>,
+    pub start: u32,
+    pub end: u32,
+}
+
+/// One formal of a [`MethodEntry`]: the register the argument goes in.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MethodParam {
+    pub name: String,
+    pub reg: Reg,
+    pub output: bool,
+}
+
 /// The most floats one resizable array may hold on one grid (a varying
 /// array holds its elements for every point): 64 MB. `resize` or `push`
 /// past it stops at it, with an error at the call.
@@ -497,6 +576,13 @@ pub enum Inst {
         param: u32,
         skip_pc: u32,
     },
+    /// A co-shader operation ([`CoShaderOp`]) on `args[start..start+len]`.
+    CoShader {
+        op: CoShaderOp,
+        dst: Option<Reg>,
+        start: u32,
+        len: u32,
+    },
 }
 
 /// One compiled shader body.
@@ -520,6 +606,17 @@ pub struct Code {
     /// A light shader with `illuminate` or `solar` (without, it is an
     /// ambient light).
     pub has_illuminate: bool,
+    /// The body is `insts[..body_end]` (all of them when `None`); the
+    /// public methods of a class follow it ([`MethodEntry`]).
+    pub body_end: Option<u32>,
+    /// `insts[..setup_end]` gives the parameters their values and, in a
+    /// class, the members theirs and runs `construct` and `begin`: what a
+    /// co-shader instance runs on a grid before its first method call.
+    pub setup_end: u32,
+    /// A class's public methods, callable from other shaders.
+    pub methods: Vec<MethodEntry>,
+    /// A class's public member variables (for `getvar`), by name.
+    pub members: Vec<(String, Reg)>,
     /// What an executor has worked out about this code, kept with it.
     pub memo: Memo,
 }
@@ -584,6 +681,16 @@ impl fmt::Debug for Memo {
 }
 
 impl Code {
+    /// The end of the body (the first method entry's start).
+    pub fn body_len(&self) -> usize {
+        self.body_end.map(|e| e as usize).unwrap_or(self.insts.len()).min(self.insts.len())
+    }
+
+    /// The public method called `name`.
+    pub fn method(&self, name: &str) -> Option<&MethodEntry> {
+        self.methods.iter().find(|m| m.name == name)
+    }
+
     pub fn global(&self, g: GlobalVar) -> Option<Reg> {
         self.globals.iter().find(|(x, _)| *x == g).map(|(_, r)| *r)
     }
@@ -659,6 +766,11 @@ impl Code {
             Inst::GatherIterEnd { next_pc } => format!("gather-iteration-end @{next_pc}"),
             Inst::GatherEnd => "gather-end".into(),
             Inst::ParamInit { param, skip_pc } => format!("param-default {param} skip @{skip_pc}"),
+            Inst::CoShader { op, dst, start, len } => {
+                let a: Vec<String> =
+                    self.args[*start as usize..(*start + *len) as usize].iter().map(r).collect();
+                format!("{} = {}({})", o(dst), op.name(), a.join(", "))
+            }
         };
         text
     }

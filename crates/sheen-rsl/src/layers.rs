@@ -175,7 +175,9 @@ pub fn link_layers(
             })
             .collect();
         let reg = |r: Reg| map.get(r as usize).copied().unwrap_or(r);
-        for inst in &c.insts {
+        // The body only: a class's method entries are for co-shader calls.
+        let body = &c.insts[..c.body_len()];
+        for inst in body {
             let moved = match *inst {
                 Inst::ParamInit { param, skip_pc } if fed.contains(&(param as usize)) => {
                     Inst::Jump { target: skip_pc + pc_base }
@@ -184,7 +186,7 @@ pub fn link_layers(
             };
             code.insts.push(moved);
         }
-        code.spans.extend(c.spans.iter().copied());
+        code.spans.extend(c.spans.iter().take(body.len()).copied());
         code.spans.resize(code.insts.len(), *span);
         code.args.extend(c.args.iter().map(|&r| reg(r)));
         code.consts.extend(c.consts.iter().map(|(r, v)| (reg(*r), v.clone())));
@@ -270,6 +272,9 @@ fn renumber(inst: &Inst, reg: &impl Fn(Reg) -> Reg, pc: u32, args: u32, param: u
         }
         Inst::ArrayOp { op, dst, array, arg } => {
             Inst::ArrayOp { op, dst: o(dst), array: reg(array), arg: o(arg) }
+        }
+        Inst::CoShader { op, dst, start, len } => {
+            Inst::CoShader { op, dst: o(dst), start: start + args, len }
         }
         Inst::Jump { target } => Inst::Jump { target: target + pc },
         Inst::JumpIfNot { cond, target } => Inst::JumpIfNot { cond: reg(cond), target: target + pc },

@@ -328,6 +328,9 @@ pub struct Attributes {
     pub surface: Option<Arc<ShaderInstance>>,
     pub displacement: Option<Arc<ShaderInstance>>,
     pub atmosphere: Option<Arc<ShaderInstance>>,
+    /// The co-shaders in scope (`Shader "name" "handle"`), with their
+    /// handles, in the order declared.
+    pub coshaders: Vec<(String, Arc<ShaderInstance>)>,
     /// Indices into [`Frame::lights`] of the lights that are on, ascending.
     pub lights: Vec<u32>,
     /// The area light (index into [`Frame::lights`]) whose geometry the
@@ -376,6 +379,7 @@ impl Default for Attributes {
             surface: None,
             displacement: None,
             atmosphere: None,
+            coshaders: vec![],
             lights: vec![],
             area_light: None,
             shading_rate: 1.0,

@@ -25,6 +25,7 @@ mod area_lights;
 mod attributes;
 mod closure;
 mod cond;
+mod coshaders;
 pub mod frame;
 mod geometry;
 mod include;

@@ -528,6 +528,7 @@ impl<'a> Scene<'a> {
         let search_path = self.options.options.search_paths.get("shader").to_string();
         let fallback = match kind {
             _ if request == "ShaderLayer" => "the layer is left out",
+            _ if request == "Shader" => "the co-shader is left out",
             ShaderKind::Surface => "the object gets the default surface",
             ShaderKind::Light => "the light is left out",
             _ => "the object gets none",
@@ -566,7 +567,7 @@ impl<'a> Scene<'a> {
                 return None;
             }
         };
-        if program.kind != kind {
+        if program.kind != kind && request != "Shader" {
             self.error(
                 format!(
                     "`{name}` is a {} shader, but `{request}` needs a {} shader; {fallback}",
@@ -1237,7 +1238,9 @@ impl Ri for Scene<'_> {
 
     fn other(&mut self, r: &GenericRequest) {
         // Unknown requests were warned about by the reader.
-        if r.known && !self.layer_request(r) {
+        if r.known && r.name == "Shader" {
+            self.shader_request(r);
+        } else if r.known && !self.layer_request(r) {
             self.unsupported(r.name, r.loc.request);
         }
         // PRMan 19's `Light "shader" "handle"` declares a light as

@@ -82,6 +82,11 @@ pub(crate) struct Exec<'a> {
     pub solar: bool,
     /// Ray calls made so far in this run, to decorrelate their samples.
     pub ray_calls: u32,
+    /// The grid's own planes, by [`crate::Global`], for a co-shader's
+    /// globals that the caller does not hold (`None` for a light).
+    pub grid_planes: Option<&'a [Vec<f32>]>,
+    /// The co-shader instances of this grid.
+    pub coshading: &'a mut crate::library::CoShading,
 }
 
 impl Exec<'_> {
@@ -258,7 +263,9 @@ fn reads(code: &Code, inst: &Inst, mut f: impl FnMut(Reg)) {
             [position, axis, angle].into_iter().flatten().for_each(f)
         }
         Inst::IlluminateEnd { l, cl, ol } => [l, cl, ol].into_iter().for_each(f),
-        Inst::GatherBegin { start, len } => list(start, len).iter().copied().for_each(f),
+        Inst::GatherBegin { start, len } | Inst::CoShader { start, len, .. } => {
+            list(start, len).iter().copied().for_each(f)
+        }
         Inst::Jump { .. }
         | Inst::EndIf
         | Inst::LoopBegin
@@ -310,7 +317,7 @@ fn result(inst: &Inst) -> Option<Reg> {
         | Inst::Select { dst, .. }
         | Inst::ArrayGet { dst, .. } => Some(dst),
         Inst::Call { dst, .. } => dst,
-        Inst::ArrayOp { dst, .. } => dst,
+        Inst::ArrayOp { dst, .. } | Inst::CoShader { dst, .. } => dst,
         Inst::ArraySet { array, .. } => Some(array),
         Inst::IlluminanceBegin { l, .. } | Inst::IlluminateBegin { l, .. } => Some(l),
         _ => None,
@@ -362,9 +369,22 @@ pub(crate) fn written_before_read(code: &Code, r: Reg) -> bool {
 
 /// Runs a shader's code from the first instruction to the last.
 pub(crate) fn run(code: &Code, rf: &mut RegFile, ex: &mut Exec, control: &mut Control) {
+    run_range(code, rf, ex, control, 0, code.body_len());
+}
+
+/// Runs `code.insts[start..end]`: the body, a co-shader's setup or one of
+/// a class's method entries.
+pub(crate) fn run_range(
+    code: &Code,
+    rf: &mut RegFile,
+    ex: &mut Exec,
+    control: &mut Control,
+    start: usize,
+    end: usize,
+) {
     let lib = library::resolved();
-    let insts = &code.insts;
-    let mut pc = 0usize;
+    let insts = &code.insts[..end.min(code.insts.len())];
+    let mut pc = start;
     let Control { loops, illum, gathers } = control;
     let facts = facts(code);
     loops.clear();
@@ -557,6 +577,10 @@ pub(crate) fn run(code: &Code, rf: &mut RegFile, ex: &mut Exec, control: &mut Co
             Inst::GatherEnd => {
                 ex.masks.pop();
                 gathers.end();
+            }
+            Inst::CoShader { op, dst, start, len } => {
+                let args = &code.args[start as usize..(start + len) as usize];
+                library::coshader(code, rf, ex, op, dst, args);
             }
         }
     }

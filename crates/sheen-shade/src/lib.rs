@@ -115,6 +115,13 @@ impl<'a> ShadingEnv<'a> {
     }
 }
 
+/// A co-shader bound to a primitive (RIB's `Shader "name" "handle"`).
+#[derive(Clone, Copy)]
+pub struct CoShaderBinding<'a> {
+    pub handle: &'a str,
+    pub binding: ShaderBinding<'a>,
+}
+
 /// A shader instance as it is bound to a primitive or a light.
 #[derive(Clone, Copy)]
 pub struct ShaderBinding<'a> {
@@ -133,6 +140,10 @@ pub struct GridShaders<'a> {
     pub atmosphere: Option<ShaderBinding<'a>>,
     /// The lights that are on for this primitive.
     pub lights: &'a [ShaderBinding<'a>],
+    /// The RIB handle of each light (for `getlight`); may be shorter.
+    pub light_handles: &'a [&'a str],
+    /// The co-shaders in scope for this primitive, in declaration order.
+    pub coshaders: &'a [CoShaderBinding<'a>],
     /// Per light, whether its shadows are traced automatically
     /// (`Attribute "light" "shadows" "on"`); empty: none are.
     pub shadowed_lights: &'a [bool],
@@ -159,7 +170,7 @@ pub struct ObjectInfo {
 
 /// The grid globals a surface, displacement or volume shader reads from and
 /// writes back to the grid directly.
-const GRID_GLOBALS: [(GlobalVar, Global); 16] = [
+pub(crate) const GRID_GLOBALS: [(GlobalVar, Global); 16] = [
     (GlobalVar::P, Global::P),
     (GlobalVar::N, Global::N),
     (GlobalVar::Ng, Global::Ng),
@@ -233,6 +244,8 @@ pub struct ShadingContext {
     nested: Option<Box<NestedShading>>,
     /// An area light's sample points for the grid being lit.
     area_planes: SamplePlanes,
+    /// The co-shader instances of the shader running.
+    coshading: library::CoShading,
 }
 
 /// A shader output parameter whose values are kept after shading (for an
@@ -317,7 +330,10 @@ impl ShadingContext {
         match &shaders.surface {
             Some(s) => {
                 self.lights_used = 0;
-                if s.program.code.uses_lights {
+                // A co-shader's methods may loop over the lights too.
+                if s.program.code.uses_lights
+                    || shaders.coshaders.iter().any(|c| c.binding.program.code.uses_lights)
+                {
                     self.evaluate_lights(env, object, grid, shaders);
                 }
                 self.run(env, object, s, grid, shaders, Role::OnGrid);
@@ -557,21 +573,7 @@ impl ShadingContext {
         }
         let rf = &mut self.regs;
         rf.prepare(code, n, &facts.var_set_first);
-        for (r, c) in &code.consts {
-            let r = *r as usize;
-            match c {
-                Const::Float(v) => rf.f[r].fill(*v),
-                Const::Triple(t) => rf.f[r].copy_from_slice(t),
-                Const::Matrix(m) => rf.f[r].copy_from_slice(m),
-                // Left from the last run of this program, unless its
-                // registers served another since.
-                Const::String(s) if rf.s[r].iter().all(|v| **v == **s) => {}
-                Const::String(s) => {
-                    let s = rf.intern(s);
-                    rf.s[r].fill(s);
-                }
-            }
-        }
+        load_consts(rf, code);
         let shader_to_current = b.shader_to_world * env.world_to_camera;
         let object_to_current = object.object_to_world * env.world_to_camera;
         self.overridden.clear();
@@ -693,6 +695,7 @@ impl ShadingContext {
         let (du, dv) = self.steps[0];
         let p_swapped = swapped.iter().any(|&(_, gg)| gg == Global::P);
         let grid_p = (on_grid && !p_swapped).then(|| grid.plane(Global::P));
+        self.coshading.generation += 1;
         let mut ex = Exec {
             n,
             nu: grid.nu,
@@ -726,6 +729,8 @@ impl ShadingContext {
             nested: &mut self.nested,
             solar: false,
             ray_calls: 0,
+            grid_planes: on_grid.then_some(&grid.globals[..]),
+            coshading: &mut self.coshading,
         };
         exec::run(code, rf, &mut ex, &mut self.control);
         for &(r, gg) in &swapped {
@@ -780,9 +785,34 @@ fn grid_seed(grid: &Grid) -> u32 {
     h
 }
 
+/// Sets the constant registers of `code`.
+pub(crate) fn load_consts(rf: &mut RegFile, code: &sheen_rsl::ir::Code) {
+    for (r, c) in &code.consts {
+        let r = *r as usize;
+        match c {
+            Const::Float(v) => rf.f[r].fill(*v),
+            Const::Triple(t) => rf.f[r].copy_from_slice(t),
+            Const::Matrix(m) => rf.f[r].copy_from_slice(m),
+            // Left from the last run of this program, unless its
+            // registers served another since.
+            Const::String(s) if rf.s[r].iter().all(|v| **v == **s) => {}
+            Const::String(s) => {
+                let s = rf.intern(s);
+                rf.s[r].fill(s);
+            }
+        }
+    }
+}
+
 /// Writes a parameter value given in "shader" space into its register,
 /// carrying points, vectors and normals to "current" space.
-fn set_param(rf: &mut RegFile, reg: u32, base: ValueType, value: &ParamValue, shader_to_current: &Matrix) {
+pub(crate) fn set_param(
+    rf: &mut RegFile,
+    reg: u32,
+    base: ValueType,
+    value: &ParamValue,
+    shader_to_current: &Matrix,
+) {
     let r = reg as usize;
     let lanes = rf.lanes[r];
     match value {

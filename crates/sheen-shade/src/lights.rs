@@ -177,12 +177,19 @@ impl LightResult {
     /// `illuminance("cat", …)` visits lights whose categories include
     /// "cat"; `"-cat"` those that do not; `""` every light.
     pub fn in_category(&self, wanted: &str) -> bool {
-        let has = |name: &str| self.category.split(',').any(|c| c.trim() == name);
-        match wanted.strip_prefix('-') {
-            _ if wanted.is_empty() => true,
-            Some(excluded) => !has(excluded),
-            None => has(wanted),
-        }
+        in_category(&self.category, wanted)
+    }
+}
+
+/// Whether a light of `category` (comma-separated names) is one that
+/// `wanted` selects: "cat" those that include it, "-cat" those that do
+/// not, "" every light (illuminance's grammar, also `getlights`').
+pub(crate) fn in_category(category: &str, wanted: &str) -> bool {
+    let has = |name: &str| category.split(',').any(|c| c.trim() == name);
+    match wanted.strip_prefix('-') {
+        _ if wanted.is_empty() => true,
+        Some(excluded) => !has(excluded),
+        None => has(wanted),
     }
 }
 

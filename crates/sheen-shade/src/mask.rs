@@ -53,6 +53,15 @@ impl MaskStack {
         base.count = n;
     }
 
+    /// One frame: the points of `on` active (a method another shader
+    /// calls runs on its caller's active points).
+    pub fn reset_to(&mut self, on: &[bool]) {
+        self.reset(on.len());
+        let base = &mut self.frames[0];
+        base.on.copy_from_slice(on);
+        base.recount();
+    }
+
     #[inline]
     pub fn top(&self) -> &Mask {
         &self.frames[self.depth - 1]

@@ -15,7 +15,7 @@ use crate::primitives::{
 use crate::visibility::RayVisibility;
 use sheen_diag::Diagnostic;
 use sheen_scene::{Attributes, Frame, Geometry, Primitive, ShaderInstance};
-use sheen_shade::{GridShaders, ObjectInfo, ShaderBinding};
+use sheen_shade::{CoShaderBinding, GridShaders, ObjectInfo, ShaderBinding};
 use std::sync::{Arc, OnceLock};
 
 pub(crate) struct Object<'f> {
@@ -33,6 +33,10 @@ pub(crate) struct Object<'f> {
     orthographic: bool,
     scale: Scale,
     lights: Vec<ShaderBinding<'f>>,
+    /// The RIB handle of each of `lights`, for `getlight`.
+    light_handles: Vec<&'f str>,
+    /// The co-shaders in scope for the primitive.
+    coshaders: Vec<CoShaderBinding<'f>>,
     /// Per light of `lights`, whether its shadows are traced.
     shadowed: Vec<bool>,
     /// Per light of `lights`, its surface when it is an area light (set by
@@ -87,6 +91,12 @@ impl<'f> Object<'f> {
             shadowed: lights.iter().map(|light| light.shadows).collect(),
             area: vec![],
             lights: lights.iter().map(|light| binding(&light.shader)).collect(),
+            light_handles: lights.iter().map(|light| light.handle.as_str()).collect(),
+            coshaders: a
+                .coshaders
+                .iter()
+                .map(|(handle, instance)| CoShaderBinding { handle, binding: binding(instance) })
+                .collect(),
             rays,
             ray_problems,
             trim: OnceLock::new(),
@@ -112,6 +122,8 @@ impl<'f> Object<'f> {
             surface: a.surface.as_deref().map(binding),
             atmosphere: a.atmosphere.as_deref().map(binding),
             lights: &self.lights,
+            light_handles: &self.light_handles,
+            coshaders: &self.coshaders,
             shadowed_lights: &self.shadowed,
             area_lights: &self.area,
         }

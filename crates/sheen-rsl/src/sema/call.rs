@@ -50,11 +50,10 @@ impl<'a> Lower<'a> {
             return self.array_op(name, &lowered, span);
         }
         if users.is_empty() && !builtins::exists(&name.name) {
-            if CO_SHADER_FUNCTIONS.contains(&name.name.as_str()) {
-                self.co_shaders_unsupported(name.span);
-            } else {
-                self.unknown_function(name);
+            if super::coshaders::CO_SHADER_FUNCTIONS.contains(&name.name.as_str()) {
+                return self.coshader_call(name, &lowered, span);
             }
+            self.unknown_function(name);
             return self.error_val();
         }
         if lowered.iter().any(|a| a.val.ty.is_error()) {
@@ -152,6 +151,7 @@ impl<'a> Lower<'a> {
                     _ => return None,
                 },
                 Ty::Struct(sid) if a.val.ty != Ty::Struct(sid) => return None,
+                t @ (Ty::Shader | Ty::ShaderDyn) if a.val.ty != t => return None,
                 Ty::Val(t) => cost += conversion_cost(a.val.ty, t)?,
                 _ => {}
             }
@@ -371,7 +371,7 @@ impl<'a> Lower<'a> {
                 }
                 (false, _) => {
                     let v = match ty {
-                        Ty::Array(..) | Ty::Dyn(_) | Ty::Struct(_) => a.val,
+                        Ty::Array(..) | Ty::Dyn(_) | Ty::Struct(_) | Ty::ShaderDyn => a.val,
                         t => self.coerce(a.val, t, a.span).unwrap_or(a.val),
                     };
                     if declared_uniform && v.varying {
@@ -481,10 +481,6 @@ impl<'a> Lower<'a> {
     }
 }
 
-/// RSL 2.0's functions on co-shaders and lights as shader handles, which
-/// Sheen does not have yet.
-const CO_SHADER_FUNCTIONS: &[&str] = &["getshader", "getshaders", "getlight", "getlights", "getvar"];
-
 /// Functions of other renderers' languages that shaders call, with the
 /// standard way to write them.
 const OTHER_RENDERERS: &[(&str, &str)] = &[
@@ -558,6 +554,9 @@ pub(super) fn quiet_value_type(b: ast::BaseType) -> Option<crate::program::Value
 fn quiet_formal_type(p: &ast::Formal) -> Ty {
     if let (ast::BaseType::Struct(sid), None) = (p.ty.ty, &p.array) {
         return Ty::Struct(sid);
+    }
+    if p.ty.ty == ast::BaseType::Shader {
+        return if p.array.is_some() { Ty::ShaderDyn } else { Ty::Shader };
     }
     let Some(base) = quiet_value_type(p.ty.ty) else {
         return Ty::Error;

@@ -123,6 +123,9 @@ impl<'a> Lower<'a> {
         if name == "PI" && self.scopes.lookup(self.cur, name, false).is_none() {
             return self.const_float(std::f32::consts::PI);
         }
+        if name == "null" && self.scopes.lookup(self.cur, name, false).is_none() {
+            return self.null_shader();
+        }
         match self.resolve_var(name, span) {
             Some(id) => self.var_val(id),
             None => self.error_val(),
@@ -408,6 +411,7 @@ impl<'a> Lower<'a> {
             BinaryOp::Eq | BinaryOp::Ne => match (a, b) {
                 (Ty::Val(V::Float), Ty::Val(V::Float))
                 | (Ty::Val(V::String), Ty::Val(V::String))
+                | (Ty::Shader, Ty::Shader)
                 | (Ty::Val(V::Matrix), Ty::Val(V::Matrix)) => Some(float),
                 (x, y) if x.is_triple() && y.is_triple() => compared_triples(self, x, y),
                 _ => bad(self, ""),
@@ -460,7 +464,19 @@ impl<'a> Lower<'a> {
                 self.emit(Inst::ArrayGet { dst: dst.reg, array: arr.reg, index: idx.reg }, span);
                 dst
             }
-            (Ty::Array(..) | Ty::Dyn(_), t) => {
+            (Ty::ShaderDyn, Ty::Val(ValueType::Float)) => {
+                if idx.varying {
+                    self.error(
+                        index.span,
+                        "a shader handle is uniform, so an index into an array of them cannot vary from point to point",
+                    );
+                    return self.error_val();
+                }
+                let dst = self.temp(Ty::Shader, false);
+                self.emit(Inst::ArrayGet { dst: dst.reg, array: arr.reg, index: idx.reg }, span);
+                dst
+            }
+            (Ty::Array(..) | Ty::Dyn(_) | Ty::ShaderDyn, t) => {
                 self.error(index.span, format!("an array index must be a number, not a {}", t.name()));
                 self.error_val()
             }
@@ -644,6 +660,14 @@ impl<'a> Lower<'a> {
         if let (Ty::Struct(sid), None) = (self.vars[id].ty, index) {
             return self.assign_struct(op, id, sid, value, span);
         }
+        if let (Ty::Shader | Ty::ShaderDyn, None) = (self.vars[id].ty, index) {
+            if op != AssignOp::Assign {
+                self.error(span, "only `=` works on a shader handle");
+                return self.error_val();
+            }
+            self.assign_shader(id, value, span);
+            return self.var_val(id);
+        }
         if let (Ty::Val(t), Some(ie)) = (self.vars[id].ty, index) {
             if is_component_indexed(t) {
                 return self.assign_component(op, id, ie, value, span);
@@ -658,6 +682,7 @@ impl<'a> Lower<'a> {
         let var = self.var_val(id);
         let elem = match (var.ty, index) {
             (Ty::Array(b, _) | Ty::Dyn(b), Some(_)) => Ty::Val(b),
+            (Ty::ShaderDyn, Some(_)) => Ty::Shader,
             (Ty::Array(..) | Ty::Dyn(_), None) => {
                 self.error(name_span, "a whole array cannot be assigned; assign its elements one by one");
                 return self.error_val();

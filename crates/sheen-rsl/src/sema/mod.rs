@@ -9,6 +9,7 @@
 //! so an inlined body never repeats what its definition already said.
 
 mod call;
+mod coshaders;
 mod expr;
 mod rsl2;
 pub(crate) mod scope;
@@ -522,7 +523,7 @@ impl<'a> Lower<'a> {
                 ValueType::Float
             }
             ast::BaseType::Shader => {
-                self.co_shaders_unsupported(span);
+                self.error(span, "a shader handle cannot be used here");
                 ValueType::Float
             }
             ast::BaseType::Struct(_) => {
@@ -544,8 +545,7 @@ impl<'a> Lower<'a> {
             return Ty::Struct(sid);
         }
         if p.ty.ty == ast::BaseType::Shader {
-            self.co_shaders_unsupported(p.ty.span);
-            return Ty::Error;
+            return self.shader_var_type(&p.ty, p.array.as_ref());
         }
         let base = self.value_type(p.ty.ty, p.ty.span);
         match &p.array {
@@ -616,6 +616,14 @@ impl<'a> Lower<'a> {
                 self.error(p.ty.span, "a shader parameter cannot be a struct");
                 continue;
             }
+            if p.ty.ty == ast::BaseType::Shader {
+                self.error(
+                    p.ty.span,
+                    "shader parameters (a co-shader's handle given in the RIB parameter list) are not \
+                     supported yet; call `getshader(\"handle\")` in the body instead",
+                );
+                continue;
+            }
             let ty = self.formal_type(p);
             let varying = p.ty.detail == Some(ast::Detail::Varying);
             let (base, array) = match ty {
@@ -662,6 +670,9 @@ impl<'a> Lower<'a> {
             });
         }
         self.code.params = regs;
+        // A co-shader instance runs this much before its first method call
+        // (a class moves it past its members and `construct`/`begin`).
+        self.code.setup_end = self.pc();
         (params, params_scope)
     }
 

@@ -23,7 +23,7 @@ use super::types::{Ty, Val};
 use super::Lower;
 use crate::ast::{self, ExprKind, ShaderKind};
 use crate::ir::{ArrayOpKind, GlobalVar, Inst, RegKind};
-use crate::program::ShaderProgram;
+use crate::program::{ShaderProgram, ValueType};
 use sheen_diag::{Diagnostic, Span};
 
 /// The member variables of one struct value.
@@ -110,8 +110,16 @@ impl<'a> Lower<'a> {
         span: Span,
     ) -> VarId {
         if ty.ty == ast::BaseType::Shader {
-            self.co_shaders_unsupported(ty.span);
-            return self.error_var(name, span);
+            let vty = self.shader_var_type(ty, d.array.as_ref());
+            if vty.is_error() {
+                return self.error_var(name, span);
+            }
+            let reg = self.shader_reg(vty, RegKind::Var, name);
+            let id = self.push_var(name, vty, false, reg, d.name.span);
+            if let Some(ast::Init::Expr(e)) = &d.init {
+                self.assign_shader(id, e, d.span);
+            }
+            return id;
         }
         let base = self.value_type(ty.ty, ty.span);
         let vty = match &d.array {
@@ -337,6 +345,7 @@ impl<'a> Lower<'a> {
                         .with_note(format!("write `{}(array, …)`", method.name));
                 self.report(d);
             }
+            Ty::Shader => return self.shader_method_call(v, method, args, expect, span),
             t => self.error(
                 base.span,
                 format!("`->{}(…)` calls a method of a shader, but this is a {}", method.name, t.name()),
@@ -374,18 +383,6 @@ impl<'a> Lower<'a> {
         self.error_val()
     }
 
-    /// One report per file: `shader` handles and the calls that make them.
-    pub(super) fn co_shaders_unsupported(&mut self, span: Span) {
-        if self.warned.insert("co-shaders".into()) {
-            self.report(
-                Diagnostic::error(
-                    "co-shaders (`shader` handles, `getshader`, `getlights`, `s->method()`) are not supported yet",
-                )
-                .at(span),
-            );
-        }
-    }
-
     // ----- classes ---------------------------------------------------------------
 
     /// Compiles a shader class to a shader program: see the module comment.
@@ -398,14 +395,8 @@ impl<'a> Lower<'a> {
         } else if has("displacement") {
             ShaderKind::Displacement
         } else {
-            self.error(
-                c.name.span,
-                format!(
-                    "the class `{}` has none of the methods the renderer calls (`surface`, `displacement`, \
-                     `light`, `prelighting`, …); Sheen cannot use a class only as a co-shader yet",
-                    c.name.name
-                ),
-            );
+            // A co-shader only (bound with RIB's `Shader`): as a surface it
+            // would leave the grid's colour alone.
             ShaderKind::Surface
         };
         self.kind = Some(kind);
@@ -427,6 +418,9 @@ impl<'a> Lower<'a> {
             if m.public {
                 if let Some(Binding::Var(v)) = self.scopes.local(class_scope, &m.decl.name.name).cloned() {
                     self.vars[v].used = true;
+                    if matches!(self.vars[v].ty, Ty::Val(_) | Ty::Array(..) | Ty::Shader) {
+                        self.code.members.push((m.decl.name.name.clone(), self.vars[v].reg));
+                    }
                 }
             }
         }
@@ -472,7 +466,11 @@ impl<'a> Lower<'a> {
                     self.renderer_call(first + k, m, globals);
                 }
             }
+            if name == SETUP_METHODS[SETUP_METHODS.len() - 1] {
+                self.code.setup_end = self.pc();
+            }
         }
+        self.method_entries(c, first);
         self.pop_scope(params_scope);
         self.end_body(body);
         self.class = None;
@@ -548,6 +546,7 @@ impl<'a> Lower<'a> {
         let a = &args[0];
         let elem = match a.val.ty {
             Ty::Dyn(e) => e,
+            Ty::ShaderDyn => ValueType::String,
             Ty::Array(e, _) if op == ArrayOpKind::Length => e,
             Ty::Array(..) => {
                 let d = Diagnostic::error(format!(
@@ -567,6 +566,7 @@ impl<'a> Lower<'a> {
                 return self.error_val();
             }
         };
+        let elem_ty = if a.val.ty == Ty::ShaderDyn { Ty::Shader } else { Ty::Val(elem) };
         if !matches!(op, ArrayOpKind::Capacity | ArrayOpKind::Length) {
             match a.lvalue {
                 Some(var) => self.check_writable(var, a.span),
@@ -591,7 +591,7 @@ impl<'a> Lower<'a> {
                 Some(n.reg)
             }
             ArrayOpKind::Push => {
-                let Some(x) = self.coerce(args[1].val, Ty::Val(elem), args[1].span) else {
+                let Some(x) = self.coerce(args[1].val, elem_ty, args[1].span) else {
                     return self.error_val();
                 };
                 let name = a.lvalue.map(|v| self.vars[v].name.clone()).unwrap_or_default();
@@ -603,7 +603,7 @@ impl<'a> Lower<'a> {
             _ => None,
         };
         let dst = match op {
-            ArrayOpKind::Pop => Some(self.temp(Ty::Val(elem), a.val.varying)),
+            ArrayOpKind::Pop => Some(self.temp(elem_ty, a.val.varying)),
             ArrayOpKind::Capacity | ArrayOpKind::Length => Some(self.temp(Ty::FLOAT, false)),
             _ => None,
         };

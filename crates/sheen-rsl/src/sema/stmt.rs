@@ -59,25 +59,7 @@ impl<'a> Lower<'a> {
             return self.struct_local(ty, d, sid);
         }
         if ty.ty == ast::BaseType::Shader {
-            // Reported once; the variable has the error type, so its uses
-            // are not reported again.
-            self.co_shaders_unsupported(ty.span);
-            let reg = self.error_val().reg;
-            self.declare_var(VarInfo {
-                name: d.name.name.clone(),
-                ty: Ty::Error,
-                varying: false,
-                reg,
-                kind: VarKind::Local,
-                span: d.name.span,
-                varying_depth: self.varying_depth,
-                used: true,
-                alias_of: None,
-                normalized: None,
-            });
-            if let Some(ast::Init::Expr(e)) = &d.init {
-                self.expr(e, None);
-            }
+            self.shader_local(ty, d);
             return;
         }
         let base = self.value_type(ty.ty, ty.span);

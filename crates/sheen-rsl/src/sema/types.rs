@@ -16,6 +16,11 @@ pub(crate) enum Ty {
     /// An RSL 2.0 struct (its index in the file's structs); a value of it
     /// is a record of member variables ([`super::rsl2`]).
     Struct(u32),
+    /// An RSL 2.0 shader handle (a co-shader, a light or `null`): a uniform
+    /// string register holding the handle.
+    Shader,
+    /// A resizable array of shader handles (`shader s[]`, `getshaders()`).
+    ShaderDyn,
     Void,
     /// Something already reported; every use of it is silently accepted.
     Error,
@@ -32,6 +37,8 @@ impl Ty {
             Ty::Dyn(v) => format!("{}[]", v.name()),
             Ty::Triple => "triple".to_string(),
             Ty::Struct(_) => "struct".to_string(),
+            Ty::Shader => "shader".to_string(),
+            Ty::ShaderDyn => "shader[]".to_string(),
             Ty::Void => "void".to_string(),
             Ty::Error => "<error>".to_string(),
         }
@@ -42,6 +49,7 @@ impl Ty {
         match self {
             Ty::Val(v) | Ty::Array(v, _) | Ty::Dyn(v) => v,
             Ty::Triple => ValueType::Point,
+            Ty::Shader | Ty::ShaderDyn => ValueType::String,
             Ty::Struct(_) | Ty::Void | Ty::Error => ValueType::Float,
         }
     }
@@ -73,7 +81,7 @@ pub(crate) fn conversion_cost(from: Ty, to: ValueType) -> Option<u32> {
     use ValueType as V;
     match from {
         Ty::Error => Some(0),
-        Ty::Void | Ty::Array(..) | Ty::Dyn(_) | Ty::Struct(_) => None,
+        Ty::Void | Ty::Array(..) | Ty::Dyn(_) | Ty::Struct(_) | Ty::Shader | Ty::ShaderDyn => None,
         Ty::Triple => to.is_triple().then_some(1),
         Ty::Val(f) if f == to => Some(0),
         Ty::Val(f) if f.is_spatial() && to.is_spatial() => Some(2),

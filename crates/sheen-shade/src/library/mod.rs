@@ -4,6 +4,7 @@
 
 mod baking;
 mod color;
+mod coshaders;
 mod derivs;
 mod filterstep;
 mod gather;
@@ -20,6 +21,7 @@ mod spline;
 mod strings;
 mod texture;
 
+pub(crate) use coshaders::{coshader, CoShading};
 pub(crate) use derivs::{recompute_ng, Degenerate};
 pub(crate) use gather::{GatherStack, GatherStep};
 pub(crate) use rays::{point_seed, sample2};

@@ -1,0 +1,552 @@
+//! RSL 2.0's co-shaders at run time (rsl2.md §4): `getshader`,
+//! `getshaders`, `getlight`, `getlights`, `getvar` and `s->method(args)`.
+//!
+//! A handle is a string: a co-shader's RIB handle (the grid's
+//! [`crate::CoShaderBinding`]s), a light's [`light_handle`], or "" (null).
+//! Each co-shader or light called on a grid is an *instance* with its own
+//! registers, set up on the grid's first call (parameters, members,
+//! `construct`, `begin`: uniform work once per grid) and kept for the
+//! grid's other calls, so that a method sees what another left in the
+//! members. A method runs on the caller's grid under the caller's mask,
+//! with the caller's current globals; its register files, masks and loop
+//! stacks are kept from grid to grid, so calls allocate nothing once warm.
+
+use crate::exec::{self, Control, Exec, LitSurface};
+use crate::lights::in_category;
+use crate::mask::MaskStack;
+use crate::regs::RegFile;
+use crate::{Global, ShaderBinding, GRID_GLOBALS};
+use sheen_rsl::ir::{light_handle, light_of_handle, CoShaderOp, Code, GlobalVar, Reg, RegInfo, RegKind};
+use sheen_rsl::{ParamValue, ShaderProgram, ValueType};
+
+/// How deep co-shader methods may call each other's methods.
+const MAX_DEPTH: u32 = 16;
+
+/// The co-shader instances of the grid being shaded (per thread, reused).
+#[derive(Default)]
+pub(crate) struct CoShading {
+    /// Counts the shader runs: an instance set up in an earlier run is
+    /// set up again (a new grid, or the next shader of the same grid).
+    pub(crate) generation: u64,
+    instances: Vec<Instance>,
+    depth: u32,
+}
+
+#[derive(Default)]
+struct Instance {
+    /// A light (or a co-shader), its index, and its program's address.
+    key: (bool, usize, usize),
+    generation: u64,
+    /// Running now (its registers are taken out): a call back into it is
+    /// refused.
+    busy: bool,
+    regs: RegFile,
+    masks: MaskStack,
+    control: Control,
+    overridden: Vec<bool>,
+}
+
+/// The shader a handle names: whether it is a light, its index, binding.
+fn resolve<'a>(ex: &Exec<'a>, handle: &str) -> Option<(bool, usize, ShaderBinding<'a>)> {
+    if let Some(k) = light_of_handle(handle) {
+        return ex.shaders.lights.get(k).map(|b| (true, k, *b));
+    }
+    let k = ex.shaders.coshaders.iter().position(|c| c.handle == handle)?;
+    Some((false, k, ex.shaders.coshaders[k].binding))
+}
+
+/// A binding's `__category`: its value in the instance, else the default.
+fn category<'b>(b: &'b ShaderBinding) -> &'b str {
+    let Some((i, info)) = b.program.param("__category") else { return "" };
+    let value = b.overrides.iter().find(|o| o.index == i).map(|o| &o.value).or(info.default_value.as_ref());
+    match value {
+        Some(ParamValue::Strings(s)) => s.first().map(String::as_str).unwrap_or(""),
+        _ => "",
+    }
+}
+
+/// Carries out one [`CoShaderOp`].
+pub(crate) fn coshader(
+    code: &Code,
+    rf: &mut RegFile,
+    ex: &mut Exec,
+    op: CoShaderOp,
+    dst: Option<Reg>,
+    args: &[Reg],
+) {
+    match op {
+        CoShaderOp::GetShader => {
+            let found = ex.shaders.coshaders.iter().any(|c| c.handle == rf.string(args[0], 0));
+            let value = if found { rf.string_arc(args[0], 0) } else { rf.intern("") };
+            if let Some(d) = dst {
+                rf.s[d as usize].fill(value);
+            }
+        }
+        CoShaderOp::GetLight => {
+            let h = rf.string(args[0], 0);
+            let k = ex.shaders.light_handles.iter().position(|l| *l == h);
+            let value = match k {
+                Some(k) if k < ex.shaders.lights.len() => rf.intern(&light_handle(k)),
+                _ => rf.intern(""),
+            };
+            if let Some(d) = dst {
+                rf.s[d as usize].fill(value);
+            }
+        }
+        CoShaderOp::GetShaders | CoShaderOp::GetLights => {
+            let Some(d) = dst else { return };
+            let wanted = args.first().map(|&c| rf.string_arc(c, 0));
+            let wanted = wanted.as_deref().unwrap_or("");
+            let lights = op == CoShaderOp::GetLights;
+            let count = if lights { ex.shaders.lights.len() } else { ex.shaders.coshaders.len() };
+            rf.set_elements(code, d, 0);
+            let mut kept = 0;
+            for k in 0..count {
+                let b = if lights { &ex.shaders.lights[k] } else { &ex.shaders.coshaders[k].binding };
+                if !in_category(category(b), wanted) {
+                    continue;
+                }
+                let h = if lights {
+                    rf.intern(&light_handle(k))
+                } else {
+                    rf.intern(ex.shaders.coshaders[k].handle)
+                };
+                kept += 1;
+                rf.set_elements(code, d, kept);
+                if let Some(slot) = rf.s[d as usize].last_mut() {
+                    *slot = h;
+                }
+            }
+        }
+        CoShaderOp::GetVar => getvar(code, rf, ex, dst, args),
+        CoShaderOp::Method => method(code, rf, ex, dst, args),
+    }
+}
+
+/// Zeroes a result the call could not give (a float, a triple, a handle).
+fn clear(rf: &mut RegFile, dst: Option<Reg>) {
+    if let Some(d) = dst {
+        rf.f[d as usize].fill(0.0);
+        let empty = rf.intern("");
+        rf.s[d as usize].fill(empty);
+    }
+}
+
+/// The shader handle `args[0]` names, reporting a null or unknown one
+/// (`what` is the operation, for the warning).
+fn target<'a>(
+    rf: &RegFile,
+    ex: &mut Exec<'a>,
+    handle: Reg,
+    what: &str,
+) -> Option<(bool, usize, ShaderBinding<'a>)> {
+    let h = rf.string(handle, 0);
+    if h.is_empty() {
+        ex.warn(format!(
+            "{what} on a null shader handle does nothing (test the handle with `!= null` first)"
+        ));
+        return None;
+    }
+    let found = resolve(ex, h);
+    if found.is_none() {
+        let h = h.to_string();
+        ex.warn(format!("{what} on `{h}`, which names no co-shader or light of this object, does nothing"));
+    }
+    found
+}
+
+/// The name of `b`'s shader for messages: its name and how it is bound.
+fn describe(light: bool, b: &ShaderBinding, handle: &str) -> String {
+    if light {
+        format!("the light `{}`", b.program.name)
+    } else {
+        format!("the co-shader `{}` (handle \"{handle}\")", b.program.name)
+    }
+}
+
+/// Whether a value in a register like `from` (of `from_len` elements when
+/// an array) can go into one like `to`: the same type (points, vectors and
+/// normals interchange) and array length, or any length into a resizable
+/// array.
+fn fits(from: &RegInfo, from_len: usize, to: &RegInfo) -> bool {
+    let same = from.ty == to.ty || (from.ty.is_spatial() && to.ty.is_spatial());
+    let len_ok = match (from.array, to.array) {
+        (None, None) => true,
+        (Some(_), Some(_)) if to.resizable => true,
+        (Some(_), Some(n)) => from_len == n as usize,
+        _ => false,
+    };
+    same && len_ok
+}
+
+/// A register's type as RSL writes it.
+fn type_text(code: &Code, r: Reg) -> String {
+    let info = &code.regs[r as usize];
+    let storage = if info.varying { "varying" } else { "uniform" };
+    match info.array {
+        _ if info.resizable => format!("{storage} {}[]", info.ty.name()),
+        Some(n) => format!("{storage} {}[{n}]", info.ty.name()),
+        None => format!("{storage} {}", info.ty.name()),
+    }
+}
+
+/// Copies register `src` of one file into `dst` of another, element by
+/// element, at every lane or (with `mask`) only the active ones; a
+/// uniform source is broadcast, a uniform destination takes the first
+/// active lane. A resizable destination takes the source's length.
+fn copy_across(from: (&Code, &RegFile, Reg), to: (&Code, &mut RegFile, Reg), mask: Option<&[bool]>) {
+    let (fc, frf, s) = from;
+    let (tc, trf, d) = to;
+    if tc.regs[d as usize].resizable {
+        let n = frf.elements(fc, s);
+        trf.set_elements(tc, d, n);
+    }
+    let (sl, dl) = (frf.lanes(s).max(1), trf.lanes(d).max(1));
+    let first = mask.and_then(|m| m.iter().position(|&on| on)).unwrap_or(0);
+    if tc.regs[d as usize].ty == ValueType::String {
+        let (src, dst) = (&frf.s[s as usize], &mut trf.s[d as usize]);
+        for (k, out) in dst.iter_mut().enumerate() {
+            let (elem, i) = (k / dl, k % dl);
+            if dl > 1 && mask.is_some_and(|m| !m.get(i).copied().unwrap_or(false)) {
+                continue;
+            }
+            let i = if dl == 1 { first } else { i };
+            if let Some(v) = src.get(elem * sl + if sl > 1 { i } else { 0 }) {
+                *out = v.clone();
+            }
+        }
+        return;
+    }
+    let (src, dst) = (&frf.f[s as usize], &mut trf.f[d as usize]);
+    for (k, out) in dst.iter_mut().enumerate() {
+        let (plane, i) = (k / dl, k % dl);
+        if dl > 1 && mask.is_some_and(|m| !m.get(i).copied().unwrap_or(false)) {
+            continue;
+        }
+        let i = if dl == 1 { first } else { i };
+        if let Some(v) = src.get(plane * sl + if sl > 1 { i } else { 0 }) {
+            *out = *v;
+        }
+    }
+}
+
+/// The instance of shader `b` (a light or not, index `k`) in the
+/// scratch, made when first needed; `None` when it is running already.
+fn instance_slot(ex: &mut Exec, light: bool, k: usize, b: &ShaderBinding) -> Option<usize> {
+    let key = (light, k, b.program as *const ShaderProgram as usize);
+    let list = &mut ex.coshading.instances;
+    let i = match list.iter().position(|inst| inst.key == key) {
+        Some(i) => i,
+        None => {
+            list.push(Instance { key, generation: u64::MAX, ..Default::default() });
+            list.len() - 1
+        }
+    };
+    (!list[i].busy).then_some(i)
+}
+
+/// Copies the caller's current globals into the callee's: the caller's
+/// own register of each when it has one, else the grid's plane; the
+/// lighting globals start at 0.
+fn bind_globals(code: &Code, inst: &mut Instance, caller: &Code, crf: &RegFile, ex: &Exec) {
+    for &(g, r) in &code.globals {
+        if let Some(cr) = caller.global(g) {
+            copy_across((caller, crf, cr), (code, &mut inst.regs, r), None);
+            continue;
+        }
+        let plane = GRID_GLOBALS
+            .iter()
+            .find(|(gv, _)| *gv == g)
+            .and_then(|&(_, gg): &(GlobalVar, Global)| ex.grid_planes.and_then(|p| p.get(gg as usize)));
+        let dst = &mut inst.regs.f[r as usize];
+        match plane {
+            Some(p) if p.len() == dst.len() => dst.copy_from_slice(p),
+            _ if g == GlobalVar::ncomps => dst.fill(3.0),
+            _ => dst.fill(0.0),
+        }
+    }
+}
+
+/// Runs `f` with the instance of the shader `args[0]` names, set up for
+/// this grid, and an executor for it on the caller's grid and mask.
+/// `None` (reported) when there is no such shader or it cannot run now.
+fn with_instance<R>(
+    code: &Code,
+    rf: &mut RegFile,
+    ex: &mut Exec,
+    light: bool,
+    k: usize,
+    b: ShaderBinding,
+    f: impl FnOnce(&mut Instance, &mut Exec, &RegFile) -> R,
+) -> Option<R> {
+    if ex.coshading.depth >= MAX_DEPTH {
+        ex.error(format!("co-shader method calls nest more than {MAX_DEPTH} deep; this call does nothing"));
+        return None;
+    }
+    let Some(slot) = instance_slot(ex, light, k, &b) else {
+        ex.error(format!(
+            "`{}` is called back while one of its own methods runs (co-shader calls cannot be recursive); \
+             this call does nothing",
+            b.program.name
+        ));
+        return None;
+    };
+    let mut inst = std::mem::take(&mut ex.coshading.instances[slot]);
+    ex.coshading.instances[slot].busy = true;
+    ex.coshading.depth += 1;
+    let callee = &b.program.code;
+    let n = ex.n;
+    let shader_to_current = b.shader_to_world * ex.env.world_to_camera;
+    if inst.generation != ex.coshading.generation {
+        inst.generation = ex.coshading.generation;
+        // Every variable starts at zero: the body that might set one first
+        // does not run for a co-shader.
+        inst.regs.prepare(callee, n, &[]);
+        crate::load_consts(&mut inst.regs, callee);
+        inst.overridden.clear();
+        inst.overridden.resize(callee.params.len(), false);
+        for o in b.overrides {
+            if let Some(&reg) = callee.params.get(o.index) {
+                let base = b.program.params[o.index].ty.base;
+                crate::set_param(&mut inst.regs, reg, base, &o.value, &shader_to_current);
+                inst.overridden[o.index] = true;
+            }
+        }
+        bind_globals(callee, &mut inst, code, rf, ex);
+        inst.masks.reset(n);
+        run_callee(&mut inst, ex, rf, code, &b, light, shader_to_current, 0, callee.setup_end as usize);
+    } else {
+        bind_globals(callee, &mut inst, code, rf, ex);
+    }
+    let r = f(&mut inst, ex, rf);
+    ex.coshading.depth -= 1;
+    inst.busy = false;
+    ex.coshading.instances[slot] = inst;
+    Some(r)
+}
+
+/// Runs `insts[start..end]` of the callee `b` with the instance's
+/// registers and masks (set by the caller), on the caller's grid.
+#[allow(clippy::too_many_arguments)]
+fn run_callee(
+    inst: &mut Instance,
+    ex: &mut Exec,
+    crf: &RegFile,
+    caller: &Code,
+    b: &ShaderBinding,
+    light: bool,
+    shader_to_current: sheen_math::Matrix,
+    start: usize,
+    end: usize,
+) {
+    let callee = &b.program.code;
+    // The caller's P and N: the callee's own globals hold copies, but a
+    // built-in may ask for the grid's positions, and a light's
+    // `illuminate` for the surface it lights.
+    let plane = |g: GlobalVar| caller.global(g).map(|r| &crf.f[r as usize][..]);
+    let p = plane(GlobalVar::P).or(ex.grid_p).unwrap_or(&[]);
+    let nrm = plane(GlobalVar::N)
+        .or_else(|| ex.grid_planes.and_then(|g| g.get(Global::N as usize)).map(|v| &v[..]));
+    let mut cex = Exec {
+        n: ex.n,
+        nu: ex.nu,
+        nv: ex.nv,
+        centred: ex.centred,
+        du: ex.du,
+        dv: ex.dv,
+        steps: ex.steps,
+        degenerate: ex.degenerate,
+        masks: &mut inst.masks,
+        env: ex.env,
+        program: b.program,
+        shader_to_current,
+        object_to_current: ex.object_to_current,
+        flip_normals: ex.flip_normals,
+        object_attributes: ex.object_attributes,
+        overridden: &inst.overridden,
+        lights: ex.lights,
+        displacement_params: ex.displacement_params,
+        shaders: ex.shaders,
+        visiting: None,
+        light_out: None,
+        lit: light.then(|| LitSurface { p, n: nrm.unwrap_or(&[]) }),
+        grid_p: callee.global(GlobalVar::P).is_none().then_some(p),
+        grid_planes: ex.grid_planes,
+        warned: &mut *ex.warned,
+        pc: start as u32,
+        random_seed: ex.random_seed,
+        random_calls: ex.random_calls,
+        ray: ex.ray,
+        trace: ex.trace,
+        nested: &mut *ex.nested,
+        solar: false,
+        ray_calls: ex.ray_calls,
+        coshading: &mut *ex.coshading,
+    };
+    exec::run_range(callee, &mut inst.regs, &mut cex, &mut inst.control, start, end);
+    let (calls, rays) = (cex.random_calls, cex.ray_calls);
+    ex.random_calls = calls;
+    ex.ray_calls = rays;
+}
+
+/// `s->method(args)`.
+fn method(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Option<Reg>, args: &[Reg]) {
+    let name = rf.string_arc(args[1], 0);
+    let call = format!("`->{name}()`");
+    let Some((light, k, b)) = target(rf, ex, args[0], &call) else { return clear(rf, dst) };
+    let handle = rf.string_arc(args[0], 0);
+    let callee = &b.program.code;
+    let who = || describe(light, &b, &handle);
+    let Some(entry) = callee.method(&name) else {
+        let mut names: Vec<&str> = callee.methods.iter().map(|m| m.name.as_str()).collect();
+        names.dedup();
+        let has = if names.is_empty() {
+            "it has no public methods".to_string()
+        } else {
+            format!(
+                "its public methods are {}",
+                names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+            )
+        };
+        ex.warn(format!("{} has no public method `{name}` ({has}); the call does nothing", who()));
+        return clear(rf, dst);
+    };
+    let actuals = &args[2..];
+    if entry.params.len() != actuals.len() {
+        let plural = if entry.params.len() == 1 { "" } else { "s" };
+        ex.error(format!(
+            "`{name}` of {} takes {} argument{plural}, but this call gives {}; the call does nothing",
+            who(),
+            entry.params.len(),
+            actuals.len()
+        ));
+        return clear(rf, dst);
+    }
+    for (i, (p, &a)) in entry.params.iter().zip(actuals).enumerate() {
+        let (info, mine) = (&callee.regs[p.reg as usize], &code.regs[a as usize]);
+        let ok_type = fits(mine, rf.elements(code, a), info);
+        let promoted = !p.output
+            && mine.ty == ValueType::Float
+            && info.ty.is_triple()
+            && mine.array.is_none()
+            && info.array.is_none();
+        let problem = if !ok_type && !promoted {
+            Some(format!("is a {}, but this argument is a {}", type_text(callee, p.reg), type_text(code, a)))
+        } else if !info.varying && mine.varying && !p.output {
+            Some("is uniform, but this argument varies from point to point".to_string())
+        } else if p.output && matches!(mine.kind, RegKind::Temp | RegKind::Const) {
+            Some("is an `output`, so the call must pass a variable for it to set".to_string())
+        } else if p.output && info.varying && !mine.varying {
+            Some(format!("is a varying `output`, but this argument is {}", type_text(code, a)))
+        } else {
+            None
+        };
+        if let Some(why) = problem {
+            ex.error(format!(
+                "argument {} of `{name}` of {} (`{}`) {why}; the call does nothing",
+                i + 1,
+                who(),
+                p.name
+            ));
+            return clear(rf, dst);
+        }
+    }
+    match (dst, entry.result) {
+        (Some(d), Some(r)) if !fits(&callee.regs[r as usize], 0, &code.regs[d as usize]) => {
+            let (want, got) = (code.regs[d as usize].ty.name(), callee.regs[r as usize].ty.name());
+            ex.error(format!(
+                "`{name}` of {} returns a {got}, but the call uses its result as a {want}; the call does nothing",
+                who()
+            ));
+            return clear(rf, dst);
+        }
+        (Some(_), None) => {
+            ex.error(format!(
+                "`{name}` of {} returns nothing, but the call uses its result; the call does nothing",
+                who()
+            ));
+            return clear(rf, dst);
+        }
+        _ => {}
+    }
+    let (start, end) = (entry.start as usize, entry.end as usize);
+    let shader_to_current = b.shader_to_world * ex.env.world_to_camera;
+    let done = with_instance(code, rf, ex, light, k, b, |inst, ex, rf| {
+        for (p, &a) in entry.params.iter().zip(actuals) {
+            let promoted =
+                code.regs[a as usize].ty == ValueType::Float && callee.regs[p.reg as usize].ty.is_triple();
+            if promoted {
+                let (sl, dl) = (rf.lanes(a).max(1), inst.regs.lanes(p.reg).max(1));
+                let src = &rf.f[a as usize];
+                let d = &mut inst.regs.f[p.reg as usize];
+                for (j, out) in d.iter_mut().enumerate() {
+                    let i = j % dl;
+                    *out = src[if sl > 1 { i } else { 0 }];
+                }
+            } else {
+                copy_across((code, rf, a), (callee, &mut inst.regs, p.reg), None);
+            }
+        }
+        inst.masks.reset_to(&ex.masks.top().on);
+        run_callee(inst, ex, rf, code, &b, light, shader_to_current, start, end);
+    });
+    let Some(()) = done else { return clear(rf, dst) };
+    // Outputs and the result, from the instance (put back by now).
+    let Some(inst) = ex
+        .coshading
+        .instances
+        .iter()
+        .find(|i| i.key == (light, k, b.program as *const ShaderProgram as usize))
+    else {
+        return clear(rf, dst);
+    };
+    let mask = if ex.masks.all() { None } else { Some(&ex.masks.top().on[..]) };
+    for (p, &a) in entry.params.iter().zip(actuals) {
+        if p.output {
+            let masked = code.regs[a as usize].is_masked();
+            copy_across((callee, &inst.regs, p.reg), (code, rf, a), if masked { mask } else { None });
+        }
+    }
+    if let (Some(d), Some(r)) = (dst, entry.result) {
+        copy_across((callee, &inst.regs, r), (code, rf, d), None);
+    }
+}
+
+/// `getvar(s, "name", output v)`.
+fn getvar(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Option<Reg>, args: &[Reg]) {
+    let set = |rf: &mut RegFile, v: f32| {
+        if let Some(d) = dst {
+            rf.f[d as usize].fill(v);
+        }
+    };
+    let h = rf.string(args[0], 0);
+    // getvar on null is 0, quietly: it is how a shader asks.
+    if h.is_empty() {
+        return set(rf, 0.0);
+    }
+    let Some((light, k, b)) = target(rf, ex, args[0], "`getvar`") else { return set(rf, 0.0) };
+    let name = rf.string_arc(args[1], 0);
+    let callee = &b.program.code;
+    let reg = match b.program.param(&name) {
+        Some((i, _)) => callee.params.get(i).copied(),
+        None => callee.members.iter().find(|(n, _)| **n == *name).map(|(_, r)| *r),
+    };
+    let out = args[2];
+    let out_len = rf.elements(code, out);
+    let Some(reg) = reg.filter(|&r| fits(&code.regs[out as usize], out_len, &callee.regs[r as usize])) else {
+        return set(rf, 0.0);
+    };
+    let done = with_instance(code, rf, ex, light, k, b, |_, _, _| ());
+    if done.is_none() {
+        return set(rf, 0.0);
+    }
+    let key = (light, k, b.program as *const ShaderProgram as usize);
+    let Some(inst) = ex.coshading.instances.iter().find(|i| i.key == key) else { return set(rf, 0.0) };
+    let mask = if ex.masks.all() || !code.regs[out as usize].is_masked() {
+        None
+    } else {
+        Some(&ex.masks.top().on[..])
+    };
+    copy_across((callee, &inst.regs, reg), (code, rf, out), mask);
+    set(rf, 1.0);
+}
