@@ -428,9 +428,11 @@ fn encode_code(w: &mut W, c: &Code, files: &[FileId]) {
             w.str(&p.name);
             w.u32(p.reg);
             w.bool(p.output);
+            w.bool(p.optional);
         }
         w.opt(m.result);
         w.u32(m.start);
+        w.u32(m.body);
         w.u32(m.end);
     }
     w.u32(c.members.len() as u32);
@@ -681,10 +683,11 @@ fn decode_code(r: &mut R) -> Option<Code> {
         let name = r.str()?;
         let mut params = vec![];
         for _ in 0..r.len()? {
-            params.push(crate::ir::MethodParam { name: r.str()?, reg: r.u32()?, output: r.bool()? });
+            let (pname, reg, output, optional) = (r.str()?, r.u32()?, r.bool()?, r.bool()?);
+            params.push(crate::ir::MethodParam { name: pname, reg, output, optional });
         }
-        let (result, start, end) = (r.opt()?, r.u32()?, r.u32()?);
-        c.methods.push(crate::ir::MethodEntry { name, params, result, start, end });
+        let (result, start, body, end) = (r.opt()?, r.u32()?, r.u32()?, r.u32()?);
+        c.methods.push(crate::ir::MethodEntry { name, params, result, start, body, end });
     }
     for _ in 0..r.len()? {
         c.members.push((r.str()?, r.u32()?));
@@ -696,7 +699,8 @@ fn decode_code(r: &mut R) -> Option<Code> {
         && c.setup_end <= ninsts
         && c.members.iter().all(|(_, x)| *x < nregs)
         && c.methods.iter().all(|m| {
-            m.start <= m.end
+            m.start <= m.body
+                && m.body <= m.end
                 && m.end <= ninsts
                 && m.result.is_none_or(|x| x < nregs)
                 && m.params.iter().all(|p| p.reg < nregs)

@@ -345,25 +345,30 @@ pub fn light_of_handle(handle: &str) -> Option<usize> {
 }
 
 /// A public method of a shader class that other shaders may call
-/// (`s->name(args)`): its code is `insts[start..end]`, after the body,
-/// which it runs on the caller's grid and mask with the class instance's
-/// registers; the caller's arguments are copied into the formals first,
-/// the `output` ones back after, and the result is in `result`.
+/// (`s->name(args)`), compiled after the body: `insts[start..body]` give
+/// the optional formals their defaults, then the caller's arguments are
+/// copied into the formals, `insts[body..end]` run on the caller's grid
+/// and mask with the class instance's registers, and the arguments of
+/// `output` formals are copied back; the result is in `result`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MethodEntry {
     pub name: String,
     pub params: Vec<MethodParam>,
     pub result: Option<Reg>,
     pub start: u32,
+    pub body: u32,
     pub end: u32,
 }
 
 /// One formal of a [`MethodEntry`]: the register the argument goes in.
+/// An `optional` one has a default and may be passed by name
+/// (`s->light(L, Cl, "P", P)`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MethodParam {
     pub name: String,
     pub reg: Reg,
     pub output: bool,
+    pub optional: bool,
 }
 
 /// The most floats one resizable array may hold on one grid (a varying

@@ -415,7 +415,13 @@ impl<'a> Lower<'a> {
         // class light's optional outputs).
         for p in f.params.iter().skip(args.len()) {
             let Some(init) = &p.default else { continue };
-            let ty = self.formal_type(p);
+            // `output color list[] = {}`: a resizable array, empty at first.
+            let open_empty = matches!(p.array, Some(ast::ArraySize::Open(_)))
+                && matches!(init, ast::Init::List(items, _) if items.is_empty());
+            let ty = match self.formal_type(p) {
+                Ty::Array(b, _) if open_empty => Ty::Dyn(b),
+                t => t,
+            };
             let varying = p.ty.detail != Some(ast::Detail::Uniform);
             let (base, array) = match ty {
                 Ty::Array(b, n) => (b, Some(n)),
@@ -436,7 +442,7 @@ impl<'a> Lower<'a> {
                 alias_of: None,
                 normalized: None,
             });
-            if !ty.is_error() {
+            if !ty.is_error() && !open_empty {
                 self.initialize(id, init, p.span);
             }
         }

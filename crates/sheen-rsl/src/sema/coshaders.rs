@@ -358,6 +358,7 @@ impl<'a> Lower<'a> {
         let start = self.pc();
         let mut params = vec![];
         let mut args = vec![];
+        let mut defaults = vec![];
         for p in &m.def.params {
             let ty = match self.formal_type(p) {
                 Ty::Array(b, 0) => Ty::Dyn(b),
@@ -392,8 +393,28 @@ impl<'a> Lower<'a> {
             });
             let var = self.vars.len() - 1;
             args.push(Arg { val: self.var_val(var), lvalue: Some(var), span });
-            params.push(MethodParam { name: p.name.name.clone(), reg, output: p.output });
+            params.push(MethodParam {
+                name: p.name.name.clone(),
+                reg,
+                output: p.output,
+                optional: p.default.is_some(),
+            });
+            defaults.push((var, p.default.as_ref()));
         }
+        // The defaults, run before the caller's arguments are copied in.
+        for (var, init) in defaults {
+            match (init, self.vars[var].ty) {
+                (None, _) => {}
+                // `output color list[] = {}`: empty on every call.
+                (Some(ast::Init::List(items, _)), Ty::Dyn(_) | Ty::ShaderDyn) if items.is_empty() => {
+                    let zero = self.const_float(0.0);
+                    let (op, array) = (crate::ir::ArrayOpKind::Resize, self.vars[var].reg);
+                    self.emit(Inst::ArrayOp { op, dst: None, array, arg: Some(zero.reg) }, span);
+                }
+                (Some(init), _) => self.initialize(var, init, span),
+            }
+        }
+        let body = self.pc();
         self.in_call += 1;
         let v = self.inline_function(id, &args, span);
         self.in_call -= 1;
@@ -425,6 +446,6 @@ impl<'a> Lower<'a> {
         }
         // What the second compilation says was said by the first.
         self.diags.list.truncate(marks.5);
-        Some(MethodEntry { name: m.def.name.name.clone(), params, result, start, end: self.pc() })
+        Some(MethodEntry { name: m.def.name.name.clone(), params, result, start, body, end: self.pc() })
     }
 }

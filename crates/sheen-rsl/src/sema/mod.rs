@@ -478,6 +478,13 @@ impl<'a> Lower<'a> {
             // resizable ones included: it is checked as resizable.
             let ty = match (self.formal_type(p), &p.array, &p.default) {
                 (Ty::Array(b, 0), Some(ast::ArraySize::Open(_)), None) => Ty::Dyn(b),
+                // `output color list[] = {}` (a class light's optional
+                // outputs): resizable, empty unless the caller gives one.
+                (Ty::Array(b, 0), Some(ast::ArraySize::Open(_)), Some(ast::Init::List(items, _)))
+                    if items.is_empty() =>
+                {
+                    Ty::Dyn(b)
+                }
                 (t, _, _) => t,
             };
             let varying = p.ty.detail == Some(ast::Detail::Varying);

@@ -16,7 +16,7 @@ use crate::lights::in_category;
 use crate::mask::MaskStack;
 use crate::regs::RegFile;
 use crate::{Global, ShaderBinding, GRID_GLOBALS};
-use sheen_rsl::ir::{light_handle, light_of_handle, CoShaderOp, Code, GlobalVar, Reg, RegInfo, RegKind};
+use sheen_rsl::ir::{light_handle, light_of_handle, CoShaderOp, Code, GlobalVar, MethodEntry, Reg, RegInfo, RegKind};
 use sheen_rsl::{ParamValue, ShaderProgram, ValueType};
 
 /// How deep co-shader methods may call each other's methods.
@@ -138,10 +138,11 @@ fn target<'a>(
     rf: &RegFile,
     ex: &mut Exec<'a>,
     handle: Reg,
-    what: &str,
+    what: impl Fn() -> String,
 ) -> Option<(bool, usize, ShaderBinding<'a>)> {
     let h = rf.string(handle, 0);
     if h.is_empty() {
+        let what = what();
         ex.warn(format!(
             "{what} on a null shader handle does nothing (test the handle with `!= null` first)"
         ));
@@ -149,7 +150,7 @@ fn target<'a>(
     }
     let found = resolve(ex, h);
     if found.is_none() {
-        let h = h.to_string();
+        let (h, what) = (h.to_string(), what());
         ex.warn(format!("{what} on `{h}`, which names no co-shader or light of this object, does nothing"));
     }
     found
@@ -392,8 +393,9 @@ fn run_callee(
 /// `s->method(args)`.
 fn method(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Option<Reg>, args: &[Reg]) {
     let name = rf.string_arc(args[1], 0);
-    let call = format!("`->{name}()`");
-    let Some((light, k, b)) = target(rf, ex, args[0], &call) else { return clear(rf, dst) };
+    let Some((light, k, b)) = target(rf, ex, args[0], || format!("`->{name}()`")) else {
+        return clear(rf, dst);
+    };
     let handle = rf.string_arc(args[0], 0);
     let callee = &b.program.code;
     let who = || describe(light, &b, &handle);
@@ -411,18 +413,15 @@ fn method(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Option<Reg>, args: 
         ex.warn(format!("{} has no public method `{name}` ({has}); the call does nothing", who()));
         return clear(rf, dst);
     };
-    let actuals = &args[2..];
-    if entry.params.len() != actuals.len() {
-        let plural = if entry.params.len() == 1 { "" } else { "s" };
-        ex.error(format!(
-            "`{name}` of {} takes {} argument{plural}, but this call gives {}; the call does nothing",
-            who(),
-            entry.params.len(),
-            actuals.len()
-        ));
-        return clear(rf, dst);
-    }
-    for (i, (p, &a)) in entry.params.iter().zip(actuals).enumerate() {
+    let bound = match bind_arguments(rf, entry, &args[2..]) {
+        Ok(bound) => bound,
+        Err(why) => {
+            ex.error(format!("`{name}` of {} {why}; the call does nothing", who()));
+            return clear(rf, dst);
+        }
+    };
+    let pairs = || entry.params.iter().zip(&bound).filter_map(|(p, a)| a.map(|a| (p, a)));
+    for (p, a) in pairs() {
         let (info, mine) = (&callee.regs[p.reg as usize], &code.regs[a as usize]);
         let ok_type = fits(mine, rf.elements(code, a), info);
         let promoted = !p.output
@@ -442,12 +441,7 @@ fn method(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Option<Reg>, args: 
             None
         };
         if let Some(why) = problem {
-            ex.error(format!(
-                "argument {} of `{name}` of {} (`{}`) {why}; the call does nothing",
-                i + 1,
-                who(),
-                p.name
-            ));
+            ex.error(format!("the argument for `{}` of `{name}` of {} {why}; the call does nothing", p.name, who()));
             return clear(rf, dst);
         }
     }
@@ -469,10 +463,14 @@ fn method(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Option<Reg>, args: 
         }
         _ => {}
     }
-    let (start, end) = (entry.start as usize, entry.end as usize);
+    let (start, body, end) = (entry.start as usize, entry.body as usize, entry.end as usize);
     let shader_to_current = b.shader_to_world * ex.env.world_to_camera;
     let done = with_instance(code, rf, ex, light, k, b, |inst, ex, rf| {
-        for (p, &a) in entry.params.iter().zip(actuals) {
+        inst.masks.reset_to(&ex.masks.top().on);
+        if body > start {
+            run_callee(inst, ex, rf, code, &b, light, shader_to_current, start, body);
+        }
+        for (p, a) in pairs() {
             let promoted =
                 code.regs[a as usize].ty == ValueType::Float && callee.regs[p.reg as usize].ty.is_triple();
             if promoted {
@@ -488,7 +486,7 @@ fn method(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Option<Reg>, args: 
             }
         }
         inst.masks.reset_to(&ex.masks.top().on);
-        run_callee(inst, ex, rf, code, &b, light, shader_to_current, start, end);
+        run_callee(inst, ex, rf, code, &b, light, shader_to_current, body, end);
     });
     let Some(()) = done else { return clear(rf, dst) };
     // Outputs and the result, from the instance (put back by now).
@@ -501,7 +499,7 @@ fn method(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Option<Reg>, args: 
         return clear(rf, dst);
     };
     let mask = if ex.masks.all() { None } else { Some(&ex.masks.top().on[..]) };
-    for (p, &a) in entry.params.iter().zip(actuals) {
+    for (p, a) in pairs() {
         if p.output {
             let masked = code.regs[a as usize].is_masked();
             copy_across((callee, &inst.regs, p.reg), (code, rf, a), if masked { mask } else { None });
@@ -510,6 +508,58 @@ fn method(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Option<Reg>, args: 
     if let (Some(d), Some(r)) = (dst, entry.result) {
         copy_across((callee, &inst.regs, r), (code, rf, d), None);
     }
+}
+
+/// Which argument goes to each formal of `entry`: the first ones in
+/// order, then — from an optional formal on — `"name", value` pairs
+/// (`lights[i]->light(L, Cl, "P", P, "lightdirs", dirs)`); optional
+/// formals not given keep their defaults. The reason when they do not fit.
+fn bind_arguments(rf: &RegFile, entry: &MethodEntry, actuals: &[Reg]) -> Result<Vec<Option<Reg>>, String> {
+    let params = &entry.params;
+    let mut bound = vec![None; params.len()];
+    let named = |k: usize| -> Option<usize> {
+        let r = *actuals.get(k)?;
+        actuals.get(k + 1)?;
+        let s = rf.s.get(r as usize)?;
+        if s.len() != 1 {
+            return None;
+        }
+        params.iter().position(|p| p.optional && *p.name == *s[0])
+    };
+    let mut k = 0;
+    for (i, p) in params.iter().enumerate() {
+        if k >= actuals.len() || (p.optional && named(k).is_some()) {
+            break;
+        }
+        bound[i] = Some(actuals[k]);
+        k += 1;
+    }
+    while k < actuals.len() {
+        let Some(i) = named(k) else {
+            let given = actuals.len();
+            return Err(if k == params.len() || named(k).is_none() && k + 1 >= given {
+                format!("takes {} arguments, but this call gives {given}", params.len())
+            } else {
+                let what = rf.s.get(actuals[k] as usize).and_then(|s| s.first()).map(|s| s.to_string());
+                match what {
+                    Some(n) => format!("has no optional parameter `{n}` to pass by name"),
+                    None => format!("takes {} arguments, but this call gives {given}", params.len()),
+                }
+            });
+        };
+        bound[i] = Some(actuals[k + 1]);
+        k += 2;
+    }
+    if let Some(p) = params.iter().zip(&bound).find(|(p, b)| b.is_none() && !p.optional).map(|(p, _)| p) {
+        let n = params.iter().filter(|p| !p.optional).count();
+        return Err(format!(
+            "takes {n} argument{} (`{}` has no default), but this call gives {}",
+            if n == 1 { "" } else { "s" },
+            p.name,
+            actuals.len()
+        ));
+    }
+    Ok(bound)
 }
 
 /// `getvar(s, "name", output v)`.
@@ -524,7 +574,7 @@ fn getvar(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Option<Reg>, args: 
     if h.is_empty() {
         return set(rf, 0.0);
     }
-    let Some((light, k, b)) = target(rf, ex, args[0], "`getvar`") else { return set(rf, 0.0) };
+    let Some((light, k, b)) = target(rf, ex, args[0], || "`getvar`".to_string()) else { return set(rf, 0.0) };
     let name = rf.string_arc(args[1], 0);
     let callee = &b.program.code;
     let reg = match b.program.param(&name) {
