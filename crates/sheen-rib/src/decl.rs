@@ -81,7 +81,9 @@ impl DeclType {
         Some(match w {
             "float" => DeclType::Float,
             "integer" | "int" => DeclType::Integer,
-            "string" => DeclType::String,
+            // 3Delight's exporters declare a co-shader handle parameter
+            // `"shader name"`; its value is the handle, a string.
+            "string" | "shader" => DeclType::String,
             "color" => DeclType::Color,
             "point" => DeclType::Point,
             "vector" => DeclType::Vector,

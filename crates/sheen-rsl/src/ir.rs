@@ -789,6 +789,11 @@ impl Code {
         out.push_str(head);
         let mut last: Option<(sheen_diag::FileId, usize)> = None;
         for pc in 0..self.insts.len() {
+            // A class's method entries, for other shaders' calls.
+            for m in self.methods.iter().filter(|m| m.start as usize == pc) {
+                out.push_str(&format!("; method {} (called by other shaders)\n", m.name));
+                last = None;
+            }
             if let Some(span) = self.spans.get(pc) {
                 if let Some(file) = map.get(span.file) {
                     let (line, _) = file.line_col(span.start as usize);

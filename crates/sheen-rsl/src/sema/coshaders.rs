@@ -311,6 +311,11 @@ impl<'a> Lower<'a> {
         result.unwrap_or(Val { reg: 0, ty: Ty::Void, varying: false })
     }
 
+    /// `reg = getshader(reg)`: a handle checked against the co-shaders.
+    pub(super) fn coshader_resolve(&mut self, reg: u32, span: Span) {
+        self.emit_coshader(CoShaderOp::GetShader, Some(reg), &[reg], span);
+    }
+
     fn emit_coshader(&mut self, op: CoShaderOp, dst: Option<u32>, operands: &[u32], span: Span) {
         let start = self.code.args.len() as u32;
         self.code.args.extend_from_slice(operands);

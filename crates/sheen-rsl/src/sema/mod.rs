@@ -623,16 +623,16 @@ impl<'a> Lower<'a> {
                 self.error(p.ty.span, "a shader parameter cannot be a struct");
                 continue;
             }
-            if p.ty.ty == ast::BaseType::Shader {
+            if p.ty.ty == ast::BaseType::Shader && p.array.is_some() {
                 self.error(
                     p.ty.span,
-                    "shader parameters (a co-shader's handle given in the RIB parameter list) are not \
-                     supported yet; call `getshader(\"handle\")` in the body instead",
+                    "arrays of shader handles as parameters are not supported yet; give a handle per \
+                     parameter, or call `getshaders()` in the body",
                 );
                 continue;
             }
             let ty = self.formal_type(p);
-            let varying = p.ty.detail == Some(ast::Detail::Varying);
+            let varying = p.ty.detail == Some(ast::Detail::Varying) && ty != Ty::Shader;
             let (base, array) = match ty {
                 Ty::Array(v, n) => (v, Some(n)),
                 t => (t.storage(), None),
@@ -661,6 +661,12 @@ impl<'a> Lower<'a> {
             let end = self.pc();
             if let Inst::ParamInit { skip_pc, .. } = &mut self.code.insts[skip as usize] {
                 *skip_pc = end;
+            }
+            // A `shader` parameter holds a handle from RIB (`"shader s"
+            // ["h"]`, or a string): one that names no co-shader in scope
+            // is null, as `getshader` would give.
+            if ty == Ty::Shader {
+                self.coshader_resolve(reg, p.name.span);
             }
             params.push(ParamInfo {
                 name: p.name.name.clone(),

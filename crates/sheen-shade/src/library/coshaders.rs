@@ -430,18 +430,28 @@ fn method(code: &Code, rf: &mut RegFile, ex: &mut Exec, dst: Option<Reg>, args: 
             && mine.array.is_none()
             && info.array.is_none();
         let problem = if !ok_type && !promoted {
-            Some(format!("is a {}, but this argument is a {}", type_text(callee, p.reg), type_text(code, a)))
+            Some(format!(
+                "takes `{}` as a {}, but this argument is a {}",
+                p.name,
+                type_text(callee, p.reg),
+                type_text(code, a)
+            ))
         } else if !info.varying && mine.varying && !p.output {
-            Some("is uniform, but this argument varies from point to point".to_string())
+            Some(format!("takes `{}` uniform, but this argument varies from point to point", p.name))
         } else if p.output && matches!(mine.kind, RegKind::Temp | RegKind::Const) {
-            Some("is an `output`, so the call must pass a variable for it to set".to_string())
+            Some(format!("sets its `output` `{}`, so the call must pass a variable there", p.name))
         } else if p.output && info.varying && !mine.varying {
-            Some(format!("is a varying `output`, but this argument is {}", type_text(code, a)))
+            Some(format!(
+                "sets `{}` as a {}, but this argument is a {}",
+                p.name,
+                type_text(callee, p.reg),
+                type_text(code, a)
+            ))
         } else {
             None
         };
         if let Some(why) = problem {
-            ex.error(format!("the argument for `{}` of `{name}` of {} {why}; the call does nothing", p.name, who()));
+            ex.error(format!("`{name}` of {} {why}; the call does nothing", who()));
             return clear(rf, dst);
         }
     }
@@ -537,13 +547,14 @@ fn bind_arguments(rf: &RegFile, entry: &MethodEntry, actuals: &[Reg]) -> Result<
     while k < actuals.len() {
         let Some(i) = named(k) else {
             let given = actuals.len();
-            return Err(if k == params.len() || named(k).is_none() && k + 1 >= given {
-                format!("takes {} arguments, but this call gives {given}", params.len())
+            let count = || format!("takes {}, but this call gives {given}", arguments(params.len()));
+            return Err(if k == params.len() || k + 1 >= given {
+                count()
             } else {
                 let what = rf.s.get(actuals[k] as usize).and_then(|s| s.first()).map(|s| s.to_string());
                 match what {
                     Some(n) => format!("has no optional parameter `{n}` to pass by name"),
-                    None => format!("takes {} arguments, but this call gives {given}", params.len()),
+                    None => count(),
                 }
             });
         };
@@ -553,13 +564,22 @@ fn bind_arguments(rf: &RegFile, entry: &MethodEntry, actuals: &[Reg]) -> Result<
     if let Some(p) = params.iter().zip(&bound).find(|(p, b)| b.is_none() && !p.optional).map(|(p, _)| p) {
         let n = params.iter().filter(|p| !p.optional).count();
         return Err(format!(
-            "takes {n} argument{} (`{}` has no default), but this call gives {}",
-            if n == 1 { "" } else { "s" },
+            "takes {} (`{}` has no default), but this call gives {}",
+            arguments(n),
             p.name,
             actuals.len()
         ));
     }
     Ok(bound)
+}
+
+/// "1 argument", "2 arguments".
+fn arguments(n: usize) -> String {
+    if n == 1 {
+        "1 argument".into()
+    } else {
+        format!("{n} arguments")
+    }
 }
 
 /// `getvar(s, "name", output v)`.
