@@ -52,7 +52,8 @@ const SUM_SL: &str = "surface sumco()
 ";
 
 /// A class light with a method of its own besides `light`.
-const KEYLIGHT_SL: &str = "class keylight(float intensity = 1; color lightcolor = 1; string __category = \"key\")
+const KEYLIGHT_SL: &str =
+    "class keylight(float intensity = 1; color lightcolor = 1; string __category = \"key\")
 {
     public void light(output vector L; output color Cl) {
         illuminate(point \"shader\" (0, 0, 0)) { Cl = intensity * lightcolor; }
@@ -223,7 +224,8 @@ fn coshader_mistakes_are_located_messages() {
 }
 ";
     std::fs::write(dir.join("badcalls.sl"), shader).unwrap();
-    let rib = "Option \"searchpath\" \"shader\" [\".:@\"]\nFormat 8 8 1\nDisplay \"bad.tif\" \"file\" \"rgb\"\n\
+    let rib =
+        "Option \"searchpath\" \"shader\" [\".:@\"]\nFormat 8 8 1\nDisplay \"bad.tif\" \"file\" \"rgb\"\n\
                Projection \"orthographic\"\nWorldBegin\n\
                Shader \"nosuchshader\" \"x\"\n\
                Shader \"tint\" \"\"\n\

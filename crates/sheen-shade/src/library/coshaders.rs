@@ -16,7 +16,9 @@ use crate::lights::in_category;
 use crate::mask::MaskStack;
 use crate::regs::RegFile;
 use crate::{Global, ShaderBinding, GRID_GLOBALS};
-use sheen_rsl::ir::{light_handle, light_of_handle, CoShaderOp, Code, GlobalVar, MethodEntry, Reg, RegInfo, RegKind};
+use sheen_rsl::ir::{
+    light_handle, light_of_handle, CoShaderOp, Code, GlobalVar, MethodEntry, Reg, RegInfo, RegKind,
+};
 use sheen_rsl::{ParamValue, ShaderProgram, ValueType};
 
 /// How deep co-shader methods may call each other's methods.
