@@ -175,6 +175,7 @@ fn displacement_and_atmosphere_of_the_same_grid() {
         lights: &[],
         shadowed_lights: &[],
         area_lights: &[],
+        ..Default::default()
     };
     let mut g = grid4();
     assert!(shade_with(&mut g, &shaders).is_empty());

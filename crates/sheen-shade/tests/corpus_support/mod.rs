@@ -133,6 +133,7 @@ pub fn run(grid: &mut Grid, setup: &Setup) -> Vec<String> {
         lights: &lights,
         shadowed_lights: &[],
         area_lights: &[],
+        ..Default::default()
     };
     ShadingContext::new().shade(&env, &object, grid, &shaders);
     reporter.take().into_iter().map(|d| d.message).collect()
