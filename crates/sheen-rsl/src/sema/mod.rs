@@ -9,6 +9,7 @@
 //! so an inlined body never repeats what its definition already said.
 
 mod call;
+mod coshaders;
 mod expr;
 mod rsl2;
 pub(crate) mod scope;
@@ -477,6 +478,13 @@ impl<'a> Lower<'a> {
             // resizable ones included: it is checked as resizable.
             let ty = match (self.formal_type(p), &p.array, &p.default) {
                 (Ty::Array(b, 0), Some(ast::ArraySize::Open(_)), None) => Ty::Dyn(b),
+                // `output color list[] = {}` (a class light's optional
+                // outputs): resizable, empty unless the caller gives one.
+                (Ty::Array(b, 0), Some(ast::ArraySize::Open(_)), Some(ast::Init::List(items, _)))
+                    if items.is_empty() =>
+                {
+                    Ty::Dyn(b)
+                }
                 (t, _, _) => t,
             };
             let varying = p.ty.detail == Some(ast::Detail::Varying);
@@ -522,7 +530,7 @@ impl<'a> Lower<'a> {
                 ValueType::Float
             }
             ast::BaseType::Shader => {
-                self.co_shaders_unsupported(span);
+                self.error(span, "a shader handle cannot be used here");
                 ValueType::Float
             }
             ast::BaseType::Struct(_) => {
@@ -544,8 +552,7 @@ impl<'a> Lower<'a> {
             return Ty::Struct(sid);
         }
         if p.ty.ty == ast::BaseType::Shader {
-            self.co_shaders_unsupported(p.ty.span);
-            return Ty::Error;
+            return self.shader_var_type(&p.ty, p.array.as_ref());
         }
         let base = self.value_type(p.ty.ty, p.ty.span);
         match &p.array {
@@ -616,8 +623,16 @@ impl<'a> Lower<'a> {
                 self.error(p.ty.span, "a shader parameter cannot be a struct");
                 continue;
             }
+            if p.ty.ty == ast::BaseType::Shader && p.array.is_some() {
+                self.error(
+                    p.ty.span,
+                    "arrays of shader handles as parameters are not supported yet; give a handle per \
+                     parameter, or call `getshaders()` in the body",
+                );
+                continue;
+            }
             let ty = self.formal_type(p);
-            let varying = p.ty.detail == Some(ast::Detail::Varying);
+            let varying = p.ty.detail == Some(ast::Detail::Varying) && ty != Ty::Shader;
             let (base, array) = match ty {
                 Ty::Array(v, n) => (v, Some(n)),
                 t => (t.storage(), None),
@@ -647,6 +662,12 @@ impl<'a> Lower<'a> {
             if let Inst::ParamInit { skip_pc, .. } = &mut self.code.insts[skip as usize] {
                 *skip_pc = end;
             }
+            // A `shader` parameter holds a handle from RIB (`"shader s"
+            // ["h"]`, or a string): one that names no co-shader in scope
+            // is null, as `getshader` would give.
+            if ty == Ty::Shader {
+                self.coshader_resolve(reg, p.name.span);
+            }
             params.push(ParamInfo {
                 name: p.name.name.clone(),
                 ty: crate::program::Type { base, array },
@@ -662,6 +683,9 @@ impl<'a> Lower<'a> {
             });
         }
         self.code.params = regs;
+        // A co-shader instance runs this much before its first method call
+        // (a class moves it past its members and `construct`/`begin`).
+        self.code.setup_end = self.pc();
         (params, params_scope)
     }
 
