@@ -42,6 +42,8 @@
 //! * `hider/` — shaded grids busted into micropolygons, a bucket's samples,
 //!   motion blur and depth of field, visible-point resolution, and the
 //!   pixel filters. It uses the primitives only for their trim curves.
+//! * `kept.rs` — the split and diced geometry a render keeps for the next
+//!   render of the same frame (`sheen serve`), and what invalidates it.
 //! * `setup.rs` checks the frame's options; `pipeline.rs` runs the stages
 //!   over buckets and threads. `testing.rs` holds helpers for the tests of
 //!   any module.
@@ -61,6 +63,7 @@ mod detail;
 mod dice;
 mod hider;
 mod imaging;
+mod kept;
 mod output;
 mod pipeline;
 mod primitives;
@@ -71,6 +74,7 @@ mod setup;
 pub mod testing;
 mod visibility;
 
+pub use kept::{GeometryCache, DEFAULT_GEOMETRY_BUDGET};
 use sheen_diag::{Diagnostic, Reporter};
 use sheen_math::Matrix;
 use sheen_scene::{Display, Frame};
@@ -94,6 +98,11 @@ pub struct RenderSettings {
     /// frame (`sheen serve`); `None` makes one for the render with
     /// [`texture_cache`].
     pub textures: Option<Arc<sheen_tex::TextureCache>>,
+    /// Split and diced geometry kept from the last render of the frame
+    /// and for the next (`sheen serve`): what an edit cannot have changed
+    /// is not split or diced again. `None` keeps nothing. See
+    /// [`GeometryCache`].
+    pub geometry: Option<Arc<GeometryCache>>,
 }
 
 impl std::fmt::Debug for RenderSettings {
@@ -103,6 +112,7 @@ impl std::fmt::Debug for RenderSettings {
             .field("progress", &self.progress)
             .field("textures", &self.textures.as_ref().map(|t| t.options().clone()))
             .field("region", &self.region)
+            .field("geometry", &self.geometry)
             .finish()
     }
 }
@@ -211,6 +221,17 @@ pub struct RenderStats {
     /// surfaces nearer than their bound hid all of it.
     pub occluded_grids: usize,
     pub micropolygons: usize,
+    /// Dice jobs diced, and those whose grids were copied from the
+    /// geometry kept from the last render instead
+    /// ([`RenderSettings::geometry`]); with the ones culled by occlusion
+    /// they are all the jobs.
+    pub diced_grids: usize,
+    pub reused_grids: usize,
+    /// Grids whose displacement shader ran (the others displaced were
+    /// kept displaced).
+    pub displaced_grids: usize,
+    /// Objects whose split was kept from the last render.
+    pub reused_splits: usize,
     /// Points run through the shaders.
     pub shaded_points: usize,
     pub buckets: usize,

@@ -32,6 +32,7 @@ use crate::hider::filter::{Reconstruction, Samples};
 use crate::hider::grid::{facing_away, Bust, ShadedGrid};
 use crate::hider::sampler::{BucketSampler, DepthFilter, SampleOutputs};
 use crate::hider::solids::SolidTree;
+use crate::kept::{self, FrameKey, GeometryCache, Keep, KeptGrid, ObjectSplit};
 use crate::output::{Channel, Outputs};
 use crate::primitives::object::Object;
 use crate::rays::SceneTracer;
@@ -68,7 +69,19 @@ pub(crate) fn render_outputs(
     let motion: Vec<Movement> = objects.iter().map(|o| movement(o, frame)).collect();
     let reaches: Vec<Arc<Reach>> =
         objects.iter().zip(&motion).map(|(o, m)| Arc::new(reach(o, m, frame, setup, reporter))).collect();
-    let jobs = split(frame, &objects, &motion, &reaches, setup, reporter);
+    // Geometry kept from the last render of this frame, where it holds.
+    let cache = settings.geometry.as_deref();
+    let key = cache.map(|_| FrameKey::of(frame, settings));
+    let reusable = match (cache, &key) {
+        (Some(cache), Some(key)) => cache.reusable(key, &objects),
+        _ => vec![],
+    };
+    let keep = |o: &Object| key.as_ref().map_or(Keep::Nothing, |key| kept::keep_for(o, key));
+    let splits = split(frame, &objects, &motion, &reaches, setup, reporter, &reusable, keep);
+    stats.reused_splits = reusable.iter().flatten().count();
+    if let (Some(cache), Some(key)) = (cache, key) {
+        cache.keep(key, &objects, &splits);
+    }
     stats.split_time = start.elapsed();
     stats.primitives = objects.len();
 
@@ -80,7 +93,7 @@ pub(crate) fn render_outputs(
 
     let start = Instant::now();
     let layout = Layout::new(setup);
-    let stream = Stream::new(&layout, jobs, setup, &solid_of);
+    let stream = Stream::new(&layout, &splits, setup, &solid_of);
     let camera = &setup.camera;
     let options = frame.options.queryable();
     let own_textures;
@@ -123,6 +136,7 @@ pub(crate) fn render_outputs(
     let trace_setup = t0.elapsed();
     let unculled: Vec<Unculled> = objects.iter().map(|o| Unculled::of(o.attributes())).collect();
     let shader = Shader {
+        cache,
         objects: &objects,
         motion: &motion,
         env: &env,
@@ -374,8 +388,11 @@ fn reach(
     }
 }
 
-/// Every object's dice jobs, in object order; problems are reported in
-/// object order too.
+/// Every object's dice jobs, in object order: `reusable`'s split where it
+/// has one (kept from the last render), else split now, its grids kept as
+/// `keep` says. Problems are reported in object order, a reused split's
+/// as when it was made.
+#[allow(clippy::too_many_arguments)]
 fn split(
     frame: &Frame,
     objects: &[Object],
@@ -383,41 +400,45 @@ fn split(
     reaches: &[Arc<Reach>],
     setup: &FrameSetup,
     reporter: &dyn Reporter,
-) -> Vec<DiceJob> {
+    reusable: &[Option<Arc<ObjectSplit>>],
+    keep: impl Fn(&Object) -> Keep + Sync,
+) -> Vec<Arc<ObjectSplit>> {
     let (px, py) = setup.filter.padding();
     let splitter =
         Splitter::new(&setup.camera, setup.camera.crop.padded(px, py), setup.grid_size, setup.eye_splits);
-    let per_object: Vec<(Vec<DiceJob>, Vec<String>)> = objects
+    let splits: Vec<Arc<ObjectSplit>> = objects
         .par_iter()
         .enumerate()
         .map(|(index, object)| {
+            if let Some(Some(kept)) = reusable.get(index) {
+                object.set_trim(kept.trim.clone());
+                return kept.clone();
+            }
             let (mut jobs, mut problems) = (vec![], vec![]);
-            if !object.rays.camera {
-                // Hidden from the camera (rays may still see it).
-                return (jobs, problems);
-            }
-            let surfaces = match motion[index] {
-                Movement::Deform(_) => deforming_surfaces(frame, object, &mut problems),
-                _ => object.surfaces(&mut problems),
-            };
-            match surfaces {
-                Ok(surfaces) => {
-                    let surfaces = surfaces.into_iter().map(|s| Expanded::wrap(s, &reaches[index])).collect();
-                    splitter.run(index, object.shading_rate, surfaces, &mut jobs, &mut problems)
+            // Hidden from the camera (rays may still see it): no jobs.
+            if object.rays.camera {
+                let surfaces = match motion[index] {
+                    Movement::Deform(_) => deforming_surfaces(frame, object, &mut problems),
+                    _ => object.surfaces(&mut problems),
+                };
+                match surfaces {
+                    Ok(surfaces) => {
+                        let surfaces =
+                            surfaces.into_iter().map(|s| Expanded::wrap(s, &reaches[index])).collect();
+                        splitter.run(index, object.shading_rate, surfaces, &mut jobs, &mut problems)
+                    }
+                    Err(problem) => problems.push(problem),
                 }
-                Err(problem) => problems.push(problem),
             }
-            (jobs, problems)
+            Arc::new(ObjectSplit::new(jobs, problems, object.trim().cloned(), keep(object)))
         })
         .collect();
-    let mut all = vec![];
-    for (object, (jobs, problems)) in objects.iter().zip(per_object) {
-        for p in problems {
-            reporter.report(object.warning(&p));
+    for (object, split) in objects.iter().zip(&splits) {
+        for p in &split.problems {
+            reporter.report(object.warning(p));
         }
-        all.extend(jobs);
     }
-    all
+    splits
 }
 
 /// A deforming primitive's surfaces: each one the same surface of its
@@ -527,8 +548,8 @@ impl Layout {
 
 /// Every dice job of the frame with the buckets it reaches, and its grid
 /// once some bucket has needed it.
-struct Stream {
-    slots: Vec<Slot>,
+struct Stream<'s> {
+    slots: Vec<Slot<'s>>,
     /// Per bucket (row by row): the jobs whose raster bound reaches it,
     /// front to back by their nearest possible depth, then job number.
     lists: Vec<Vec<u32>>,
@@ -539,8 +560,11 @@ struct Stream {
 }
 
 /// One dice job and what became of it.
-struct Slot {
-    job: DiceJob,
+struct Slot<'s> {
+    job: &'s DiceJob,
+    /// The split it is job `index` of (where its grid may be kept).
+    split: &'s ObjectSplit,
+    index: usize,
     /// The raster box of its bound ([`raster_bound`]), its nearest depth
     /// (its bound's, so that of any micropolygon diced from it), and the
     /// buckets it reaches.
@@ -578,16 +602,27 @@ struct Counts {
     facing_away: AtomicUsize,
     grids: AtomicUsize,
     micropolygons: AtomicUsize,
+    /// Jobs diced (the other jobs shaded had their grids kept), and
+    /// displaced by a shader run on them.
+    diced: AtomicUsize,
+    displaced: AtomicUsize,
 }
 
-impl Stream {
-    fn new(layout: &Layout, jobs: Vec<DiceJob>, setup: &FrameSetup, solid_of: &[Option<u32>]) -> Stream {
+impl<'s> Stream<'s> {
+    fn new(
+        layout: &Layout,
+        splits: &'s [Arc<ObjectSplit>],
+        setup: &FrameSetup,
+        solid_of: &[Option<u32>],
+    ) -> Stream<'s> {
         let mut lists = vec![vec![]; layout.count()];
+        let jobs = splits
+            .iter()
+            .flat_map(|split| split.jobs.iter().enumerate().map(move |(i, job)| (split, i, job)));
         let slots: Vec<Slot> = jobs
-            .into_iter()
             .enumerate()
-            .map(|(id, job)| {
-                let raster = raster_bound(&job, setup);
+            .map(|(id, (split, index, job))| {
+                let raster = raster_bound(job, setup);
                 let reach = layout.buckets(raster);
                 let mut buckets = 0;
                 if let Some((c0, r0, c1, r1)) = reach {
@@ -602,6 +637,8 @@ impl Stream {
                     near: job.surface.bound().min.z,
                     solid: solid_of.get(job.object).is_some_and(Option::is_some),
                     job,
+                    split,
+                    index,
                     raster,
                     reach,
                     state: std::sync::Mutex::new(State::Unshaded),
@@ -701,7 +738,7 @@ impl Stream {
                     // shading it again gives the same grid, without waiting
                     // for ourselves.
                     drop(state);
-                    return shader.shade(id, &slot.job, work).grid.map(Arc::new);
+                    return shader.shade(id, slot, work).grid.map(Arc::new);
                 }
                 State::Shading(_) => state = slot.ready.wait(state).unwrap_or_else(|e| e.into_inner()),
                 State::Unshaded => break,
@@ -711,8 +748,8 @@ impl Stream {
         drop(state);
         // Should shading panic, the waiting threads are let go (seeing no
         // grid) rather than left waiting for ever.
-        struct Done<'a>(&'a Slot, Option<Arc<ShadedGrid>>);
-        impl Drop for Done<'_> {
+        struct Done<'a, 's>(&'a Slot<'s>, Option<Arc<ShadedGrid>>);
+        impl Drop for Done<'_, '_> {
             fn drop(&mut self) {
                 let mut state = self.0.state.lock().unwrap_or_else(|e| e.into_inner());
                 *state = State::Shaded(self.1.take());
@@ -721,12 +758,14 @@ impl Stream {
         }
         let mut done = Done(slot, None);
         let t0 = Instant::now();
-        let shaded = shader.shade(id, &slot.job, work);
+        let shaded = shader.shade(id, slot, work);
         work.nanos += t0.elapsed().as_nanos() as u64;
         let c = &self.counts;
         c.shaded_jobs.fetch_add(1, Ordering::Relaxed);
         c.points.fetch_add(shaded.points, Ordering::Relaxed);
         c.facing_away.fetch_add(shaded.culled as usize, Ordering::Relaxed);
+        c.diced.fetch_add(shaded.diced as usize, Ordering::Relaxed);
+        c.displaced.fetch_add(shaded.displaced as usize, Ordering::Relaxed);
         let grid = shaded.grid?;
         // Buckets were picked before shading, by the job's bound: what a
         // displacement carried beyond it is missing.
@@ -780,6 +819,9 @@ impl Stream {
         stats.micropolygons = c.micropolygons.load(Ordering::Relaxed);
         let filed = self.slots.iter().filter(|s| s.reach.is_some()).count();
         stats.occluded_grids = filed - c.shaded_jobs.load(Ordering::Relaxed);
+        stats.diced_grids = c.diced.load(Ordering::Relaxed);
+        stats.displaced_grids = c.displaced.load(Ordering::Relaxed);
+        stats.reused_grids = c.shaded_jobs.load(Ordering::Relaxed) - stats.diced_grids;
         let mut change = vec![0i64; self.layout.rows as usize + 1];
         for slot in self.slots.iter().filter(|s| s.kept.load(Ordering::Relaxed)) {
             if let Some((_, _, _, last)) = slot.reach {
@@ -941,6 +983,10 @@ struct Shaded {
     points: usize,
     /// Every micropolygon faced away: the surface shader did not run.
     culled: bool,
+    /// It was diced (not copied from a grid kept from the last render),
+    /// and its displacement shader ran (it was not kept displaced).
+    diced: bool,
+    displaced: bool,
 }
 
 /// What a primitive asks to be shaded even though it would be culled
@@ -964,6 +1010,8 @@ impl Unculled {
 
 /// Dices, shades and busts jobs.
 struct Shader<'a> {
+    /// Where grids are kept for the next render, if anywhere.
+    cache: Option<&'a GeometryCache>,
     /// Per object, the culling it turned off.
     unculled: &'a [Unculled],
     objects: &'a [Object<'a>],
@@ -994,17 +1042,15 @@ impl ShadingWork {
 }
 
 impl Shader<'_> {
-    fn shade(&self, id: u32, job: &DiceJob, work: &mut ShadingWork) -> Shaded {
+    /// Dices (or copies the grid kept of) `slot`'s job, displaces it
+    /// (unless kept displaced), culls, shades and busts it.
+    fn shade(&self, id: u32, slot: &Slot, work: &mut ShadingWork) -> Shaded {
+        let job = slot.job;
         let (context, grid) = (&mut work.context, &mut work.grid);
         let object = &self.objects[job.object];
         let a = object.attributes();
         let camera = &self.setup.camera;
-        grid.reset(job.nu + 1, job.nv + 1);
-        grid.fill3(Global::Cs, Vec3::from_array(a.color.to_array()));
-        grid.fill3(Global::Os, Vec3::from_array(a.opacity.to_array()));
-        job.surface.dice(job.nu, job.nv, object.orientation, grid);
         let movement = &self.motion[job.object];
-        let (deformed, undisplaced) = deformation(movement, grid);
         let shaders = object.shaders();
         let trace = object.info.trace;
         context.set_ray_context(RayContext {
@@ -1017,8 +1063,64 @@ impl Shader<'_> {
             label: String::new(),
             time: self.setup.shutter.0,
         });
-        context.displace(self.env, &object.info, grid, &shaders);
-        job.surface.close_seams(grid);
+        let keep = self.cache.map(|c| (c, slot.split.keep, &slot.split.grids[slot.index]));
+        let kept = keep.and_then(|(_, _, g)| g.get());
+        let (deformation_owned, diced, displaced);
+        let (deformed, undisplaced): (&[Vec<f32>], &[f32]) = match kept {
+            Some(KeptGrid::Displaced { grid: g, deformed, undisplaced, after }) => {
+                grid.assign(g);
+                context.restore_displacement(self.env, &shaders, after);
+                diced = false;
+                displaced = false;
+                (deformed, undisplaced)
+            }
+            _ => {
+                if let Some(KeptGrid::Diced(g)) = kept {
+                    grid.assign(g);
+                    diced = false;
+                } else {
+                    grid.reset(job.nu + 1, job.nv + 1);
+                    grid.fill3(Global::Cs, Vec3::from_array(a.color.to_array()));
+                    grid.fill3(Global::Os, Vec3::from_array(a.opacity.to_array()));
+                    job.surface.dice(job.nu, job.nv, object.orientation, grid);
+                    diced = true;
+                    if let Some((cache, Keep::Diced, slot_grid)) = keep {
+                        let bytes = KeptGrid::bytes(grid, &[], &[], None);
+                        cache.keep_grid(slot.split, slot_grid, || KeptGrid::Diced(grid.clone()), bytes);
+                    }
+                }
+                let (deformed, undisplaced) = deformation(movement, grid);
+                displaced = shaders.displacement.is_some();
+                match keep {
+                    Some((cache, Keep::Displaced, slot_grid)) => {
+                        // Kept only if the displacement says nothing, so
+                        // that every render reports the same.
+                        let watched =
+                            kept::Watched { inner: self.env.reporter, said: AtomicBool::new(false) };
+                        let env = ShadingEnv { reporter: &watched, ..*self.env };
+                        context.displace(&env, &object.info, grid, &shaders);
+                        job.surface.close_seams(grid);
+                        if !watched.said.into_inner() {
+                            let after = context.after_displacement();
+                            let bytes = KeptGrid::bytes(grid, &deformed, &undisplaced, Some(&after));
+                            let kept = || KeptGrid::Displaced {
+                                grid: grid.clone(),
+                                deformed: deformed.clone(),
+                                undisplaced: undisplaced.clone(),
+                                after,
+                            };
+                            cache.keep_grid(slot.split, slot_grid, kept, bytes);
+                        }
+                    }
+                    _ => {
+                        context.displace(self.env, &object.info, grid, &shaders);
+                        job.surface.close_seams(grid);
+                    }
+                }
+                deformation_owned = (deformed, undisplaced);
+                (&deformation_owned.0, &deformation_owned.1)
+            }
+        };
         let points = grid.len();
         let solid = self.solid_of[job.object];
         // A solid's surfaces are all crossings, facing the eye or not
@@ -1031,7 +1133,7 @@ impl Shader<'_> {
                 None if self.unculled.get(job.object).is_some_and(|u| u.backfacing) => {
                     Some(vec![true; points])
                 }
-                None => return Shaded { grid: None, points, culled: true },
+                None => return Shaded { grid: None, points, culled: true, diced, displaced },
             }
         } else {
             None
@@ -1064,7 +1166,7 @@ impl Shader<'_> {
             grid.plane_mut(Global::v).copy_from_slice(&uv[n..]);
         }
         job.surface.finish(grid);
-        let motion = motion_keys(movement, grid, &deformed, &undisplaced);
+        let motion = motion_keys(movement, grid, deformed, undisplaced);
         let bust = Bust {
             camera,
             motion: &motion,
@@ -1079,7 +1181,7 @@ impl Shader<'_> {
             solid,
         };
         let grid = ShadedGrid::bust(grid, context, &bust, a, away.as_deref(), id);
-        Shaded { grid, points, culled: false }
+        Shaded { grid, points, culled: false, diced, displaced }
     }
 }
 

@@ -145,6 +145,25 @@ impl Grid {
         self.primvars.clear();
     }
 
+    /// Makes this grid a copy of `from`, reusing its own memory (a grid
+    /// kept from an earlier render is copied in to be shaded again).
+    pub fn assign(&mut self, from: &Grid) {
+        self.nu = from.nu;
+        self.nv = from.nv;
+        self.blocks = from.blocks;
+        self.centred = from.centred;
+        self.globals.clone_from(&from.globals);
+        self.primvars.clone_from(&from.primvars);
+    }
+
+    /// Bytes its values take (planes and primitive variables).
+    pub fn memory_bytes(&self) -> usize {
+        let floats: usize = self.globals.iter().map(Vec::len).sum::<usize>()
+            + self.primvars.iter().map(|p| p.data.len()).sum::<usize>();
+        floats * std::mem::size_of::<f32>()
+            + self.primvars.iter().map(|p| p.name.len() + std::mem::size_of::<PrimVarPlane>()).sum::<usize>()
+    }
+
     #[inline]
     pub fn len(&self) -> usize {
         self.nu * self.nv * self.blocks

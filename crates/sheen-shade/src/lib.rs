@@ -30,7 +30,7 @@ pub use finite::NonFiniteTally;
 /// sparkling, a whole pixel blurs the near checks.
 pub const LEAST_REGION_PIXELS: f32 = 0.5;
 pub use grid::{Global, Grid, PrimVarPlane};
-pub use library::{missing_implementations, needs_derivatives};
+pub use library::{depends_only_on_grid, missing_implementations, needs_derivatives};
 pub use rays::{
     HitMode, HitOutput, HitSides, NestedShading, Ray, RayAnswers, RayContext, RayDepth, RayKind, RayQuery,
     RayTracer, TraceSettings, Want,
@@ -216,6 +216,9 @@ pub struct ShadingContext {
     /// the surface's `displacement()`); meaningful only when `displaced`.
     displacement_params: Vec<ParamSnapshot>,
     displaced: bool,
+    /// Points whose non-finite results the displacement shader's run on
+    /// this grid had repaired (counted for [`AfterDisplacement`]).
+    repaired: u64,
     /// The `alpha` an imager shader reads (and may write).
     alpha: f32,
     /// Scratch: the registers of a run that hold the grid's own planes.
@@ -233,6 +236,33 @@ pub struct ShadingContext {
     nested: Option<Box<NestedShading>>,
     /// An area light's sample points for the grid being lit.
     area_planes: SamplePlanes,
+}
+
+/// What running the displacement shader on a grid left besides the grid
+/// ([`ShadingContext::after_displacement`]).
+#[derive(Clone, Debug, Default)]
+pub struct AfterDisplacement {
+    displaced: bool,
+    /// Its parameters' values when it finished, for the surface's
+    /// `displacement()`.
+    params: Vec<ParamSnapshot>,
+    /// The kept outputs it declared, in the order of
+    /// [`ShadingContext::keep_outputs`].
+    kept: Vec<Option<Vec<f32>>>,
+    /// Points of its results that were not finite and were repaired.
+    repaired: u64,
+}
+
+impl AfterDisplacement {
+    /// Bytes it holds.
+    pub fn memory_bytes(&self) -> usize {
+        let params: usize = self
+            .params
+            .iter()
+            .map(|p| p.floats.len() * 4 + p.strings.iter().map(|s| s.len() + 16).sum::<usize>())
+            .sum();
+        params + self.kept.iter().flatten().map(|v| v.len() * 4).sum::<usize>()
+    }
 }
 
 /// A shader output parameter whose values are kept after shading (for an
@@ -287,6 +317,7 @@ impl ShadingContext {
             set_incident(env, grid);
         }
         self.displaced = false;
+        self.repaired = 0;
         if let Some(d) = &shaders.displacement {
             self.undisplaced.clear();
             self.undisplaced.extend_from_slice(grid.plane(Global::P));
@@ -295,6 +326,7 @@ impl ShadingContext {
             let bad = finite::repair(grid.plane_mut(Global::P), n, Some(&self.undisplaced))
                 .max(finite::repair(grid.plane_mut(Global::N), n, None));
             finite::note(env.nonfinite, env.reporter, &d.program.name, bad);
+            self.repaired += bad;
             let params = &d.program.code.params;
             self.displacement_params.resize_with(params.len(), ParamSnapshot::default);
             for (snap, &r) in self.displacement_params.iter_mut().zip(params) {
@@ -330,6 +362,47 @@ impl ShadingContext {
             repair_colours(env, &a.program.name, grid);
         }
         self.displaced = false;
+    }
+
+    /// What the displacement step ([`ShadingContext::displace`]) left in
+    /// this context besides the grid: kept with a displaced grid from one
+    /// render, so that a later render of the same frame can shade a copy
+    /// of the grid without displacing it again
+    /// ([`ShadingContext::restore_displacement`]).
+    pub fn after_displacement(&self) -> AfterDisplacement {
+        AfterDisplacement {
+            displaced: self.displaced,
+            params: if self.displaced { self.displacement_params.clone() } else { vec![] },
+            kept: self.kept.iter().map(|k| k.found.then(|| k.values.clone())).collect(),
+            repaired: self.repaired,
+        }
+    }
+
+    /// Puts back what the displacement step left on a grid, for a copy of
+    /// the grid as it was displaced (by the same shaders, in a render of
+    /// the same frame): the surface shader then runs exactly as it did
+    /// after the displacement itself. Its repaired points are counted
+    /// again, so the render reports them as a render that displaced would.
+    pub fn restore_displacement(
+        &mut self,
+        env: &ShadingEnv,
+        shaders: &GridShaders,
+        after: &AfterDisplacement,
+    ) {
+        self.displaced = after.displaced;
+        self.repaired = after.repaired;
+        if after.displaced {
+            self.displacement_params.clone_from(&after.params);
+        }
+        for (k, kept) in self.kept.iter_mut().zip(after.kept.iter().chain(std::iter::repeat(&None))) {
+            k.found = kept.is_some();
+            if let Some(values) = kept {
+                k.values.clone_from(values);
+            }
+        }
+        if let Some(d) = &shaders.displacement {
+            finite::note(env.nonfinite, env.reporter, &d.program.name, after.repaired);
+        }
     }
 
     /// Asks that the float-based output parameters `names` (each with its
@@ -403,6 +476,7 @@ impl ShadingContext {
             }
             let bad = finite::repair(&mut k.values, n, None);
             finite::note(env.nonfinite, env.reporter, &b.program.name, bad);
+            self.repaired += bad;
             k.found = true;
         }
     }

@@ -141,6 +141,10 @@ enum Command {
         /// Worker threads of each render (default: every core).
         #[arg(long)]
         threads: Option<usize>,
+        /// Most megabytes of diced geometry kept between renders, so that
+        /// an edit dices again only what it changes (0: none).
+        #[arg(long, value_name = "MB", default_value_t = sheen_reyes::DEFAULT_GEOMETRY_BUDGET >> 20)]
+        geometry_memory: usize,
     },
 }
 
@@ -369,7 +373,9 @@ fn main() -> ExitCode {
             (false, summary(&reporter, false))
         }
         Command::Lsp => (true, lsp::run()),
-        Command::Serve { file, port, threads } => (false, sheen::serve::run(&file, port, threads)),
+        Command::Serve { file, port, threads, geometry_memory } => {
+            (false, sheen::serve::run(&file, port, threads, geometry_memory.saturating_mul(1 << 20)))
+        }
     };
     let _ = quiet;
     if ok {

@@ -301,7 +301,11 @@ fn serve_in_a_browser() {
         json!([]),
     );
     let edited = browser.wait_render(first);
-    same_image(&browser.image(), &after, "after the slider, the page's image is not sheen render's with Kd 1");
+    same_image(
+        &browser.image(),
+        &after,
+        "after the slider, the page's image is not sheen render's with Kd 1",
+    );
 
     // A second tab sees the same image and value; its edit reaches the first.
     let tab1 = browser.call("GET", "/window", Value::Null);

@@ -100,6 +100,12 @@ impl<'f> Object<'f> {
         self.trim.get().and_then(Option::as_ref)
     }
 
+    /// Gives the object the trim curves its surfaces were made with, when
+    /// they are not made again (its split kept from the last render).
+    pub(crate) fn set_trim(&self, trim: Option<Arc<TrimRegion>>) {
+        let _ = self.trim.set(trim);
+    }
+
     pub(crate) fn attributes(&self) -> &'f Attributes {
         &self.primitive.attributes
     }

@@ -72,6 +72,63 @@ pub fn needs_derivatives(program: &sheen_rsl::ShaderProgram) -> bool {
     })
 }
 
+/// Built-ins whose result depends on more than their arguments, the grid,
+/// the frame's spaces, options and attributes and texture files — on the
+/// lights, on other shaders, on the scene that rays see, or on files this
+/// render writes — or that act beyond the grid (printing, baking).
+#[rustfmt::skip]
+const REACHES_BEYOND_GRID: &[&str] = &[
+    "ambient", "diffuse", "specular", "phong", "caustic", "photonmap", "lightsource", "surface",
+    "displacement", "atmosphere", "shadername_of", "trace", "fulltrace", "occlusion", "indirectdiffuse",
+    "transmission", "visibility", "rayhittest", "rayinfo", "raylevel", "isshadowray", "texture3d", "bake",
+    "bake3d", "printf",
+];
+
+/// Built-ins that depend only on their arguments, the grid, the frame's
+/// spaces, options and attributes, and texture files read through the
+/// render's cache. (A test has every entry of the signature table in this
+/// list or the one above, so a new built-in must be placed.)
+#[cfg(test)]
+#[rustfmt::skip]
+const WITHIN_GRID: &[&str] = &[
+    "Deriv", "Du", "Dv", "abs", "acos", "area", "arraylength", "asin", "atan", "atan2", "attribute", "bump",
+    "calculatenormal", "ceil", "cellnoise", "clamp", "comp", "concat", "cos", "ctransform", "ctransform_from",
+    "ctransform_to", "degrees", "depth", "determinant", "distance", "environment", "erf", "erfc", "exp",
+    "faceforward", "filterstep", "filterstep_range", "floor", "format", "fresnel", "inversesqrt", "length",
+    "log", "log_base", "match", "matrix_from", "max", "mcomp", "min", "mix", "mod", "mrotate", "no_volume",
+    "noise", "normalize", "ntransform", "ntransform_from", "ntransform_from_matrix", "ntransform_matrix",
+    "ntransform_to", "option", "pnoise", "pow", "pow_componentwise", "ptlined", "radians", "random",
+    "reflect", "refract", "rendererinfo", "rotate", "round", "scale", "setcomp", "setmcomp", "setxcomp",
+    "setycomp", "setzcomp", "shadername", "shadingnormal", "shadow", "sign", "sin", "smoothstep",
+    "specularbrdf", "spline", "spline_array", "spline_basis", "spline_basis_array", "sqrt", "step", "tan",
+    "texture", "textureinfo", "transform", "transform_from", "transform_from_matrix", "transform_matrix",
+    "transform_to", "translate", "vtransform", "vtransform_from", "vtransform_from_matrix",
+    "vtransform_matrix", "vtransform_to", "xcomp", "ycomp", "zcomp",
+];
+
+/// Whether running `program` on a grid gives a result that depends only on
+/// the grid, the program's parameter values, the frame's spaces, options
+/// and attributes and the texture files, and does nothing beyond the grid
+/// and the program's own outputs: no lights (`illuminance`, `diffuse()`,
+/// …), no rays, no other shader's values, no printing or baking. A
+/// renderer may then keep a grid as such a displacement shader left it
+/// and shade a copy of it in a later render of the same frame, instead of
+/// displacing it again.
+pub fn depends_only_on_grid(program: &sheen_rsl::ShaderProgram) -> bool {
+    use sheen_rsl::ir::Inst;
+    static BY_BUILTIN: OnceLock<Vec<bool>> = OnceLock::new();
+    let reaches = BY_BUILTIN.get_or_init(|| {
+        sheen_rsl::builtins::table().iter().map(|b| REACHES_BEYOND_GRID.contains(&b.imp)).collect()
+    });
+    let code = &program.code;
+    !code.uses_lights
+        && !code.insts.iter().any(|inst| match inst {
+            Inst::Call { builtin, .. } => reaches.get(*builtin as usize).copied().unwrap_or(true),
+            Inst::IlluminanceBegin { .. } | Inst::IlluminateBegin { .. } | Inst::GatherBegin { .. } => true,
+            _ => false,
+        })
+}
+
 /// Whether `code` calls a built-in that differences values over the grid
 /// and so reads its collapsed lines ([`Degenerate`]).
 pub(crate) fn differentiates(code: &sheen_rsl::ir::Code) -> bool {
@@ -226,5 +283,42 @@ mod tests {
     #[test]
     fn every_builtin_has_an_implementation() {
         assert_eq!(super::missing_implementations(), Vec::<&str>::new());
+    }
+
+    #[test]
+    fn every_builtin_is_placed_within_the_grid_or_beyond_it() {
+        let unplaced: Vec<&str> = sheen_rsl::builtins::table()
+            .iter()
+            .map(|b| b.imp)
+            .filter(|imp| super::REACHES_BEYOND_GRID.contains(imp) == super::WITHIN_GRID.contains(imp))
+            .collect();
+        assert_eq!(unplaced, Vec::<&str>::new(), "in neither list, or in both");
+    }
+
+    #[test]
+    fn a_shader_with_rays_messages_printing_or_baking_depends_on_more_than_its_grid() {
+        let compile = |src: &str| {
+            let map = sheen_diag::SourceMap::new();
+            let id = map.add("t.sl", src);
+            let (program, diags) = sheen_rsl::compile(&map, id, &sheen_rsl::CompileOptions::default());
+            assert!(!diags.has_errors(), "{src}");
+            program.unwrap()
+        };
+        let local = compile(
+            "displacement d(float Km = 0.1) { P += Km * noise(P) * normalize(N); N = calculatenormal(P); }",
+        );
+        assert!(super::depends_only_on_grid(&local));
+        for body in [
+            "float o = occlusion(P, N, 4); P += o * N;",
+            "color c = trace(P, N); P += comp(c, 0) * N;",
+            "printf(\"%f\\n\", u); P += N;",
+            "float k = 0; surface(\"Kd\", k); P += k * N;",
+            "bake3d(\"x.ptc\", \"\", P, N, \"u\", u); P += N;",
+        ] {
+            let program = compile(&format!("displacement d() {{ {body} }}"));
+            assert!(!super::depends_only_on_grid(&program), "{body}");
+        }
+        // A surface shader that lights.
+        assert!(!super::depends_only_on_grid(&compile("surface s() { Ci = diffuse(N); }")));
     }
 }

@@ -131,14 +131,16 @@ impl Shared {
 
 /// Runs `sheen serve`: false when it could not start (reported on
 /// standard error).
-pub fn run(rib: &Path, port: u16, threads: Option<usize>) -> bool {
-    let session = match Session::open(rib) {
+/// `geometry_memory`: most bytes of diced geometry kept between renders.
+pub fn run(rib: &Path, port: u16, threads: Option<usize>, geometry_memory: usize) -> bool {
+    let mut session = match Session::open(rib) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
             return false;
         }
     };
+    session.set_geometry_budget(geometry_memory);
     let runtime = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
         Ok(r) => r,
         Err(e) => {
@@ -494,11 +496,17 @@ fn render_once(
     let messages: Vec<Value> =
         result.as_ref().map(|(_, m)| m.iter().map(Message::to_json).collect()).unwrap_or_default();
     let took = ms(start.elapsed());
-    let text =
-        if cancelled { "cancelled by a newer edit".to_string() } else { format!("rendered in {took} ms") };
+    let (diced, reused) =
+        result.as_ref().map_or((0, 0), |(o, _)| (o.stats.diced_grids, o.stats.reused_grids));
+    let text = if cancelled {
+        "cancelled by a newer edit".to_string()
+    } else {
+        format!("rendered in {took} ms ({diced} grids diced, {reused} kept from the last render)")
+    };
     let status = json!({
         "type": "status", "generation": generation, "done": !cancelled, "cancelled": cancelled,
         "ms": took, "first_bucket_ms": first, "messages": messages, "text": text,
+        "diced_grids": diced, "reused_grids": reused,
     });
     *lock(&shared.status) = status.to_string();
     shared.send_text(&status);

@@ -5,13 +5,18 @@
 //!
 //! An edit replaces one `ShaderInstance` by a copy with the new value, in
 //! every attribute set and light that held it; nothing else of the frame
-//! changes. A changed file reads the scene again through the same shader
-//! loader, whose compile cache (keyed by the text of each shader and its
-//! includes) compiles only what changed.
+//! changes, so the renderer's geometry cache ([`sheen_reyes::GeometryCache`])
+//! finds every object's split and grids still good, except those of
+//! objects a displacement edit displaces. A changed file reads the scene
+//! again through the same shader loader, whose compile cache (keyed by the
+//! text of each shader and its includes) compiles only what changed; a
+//! changed shader keeps the texture and geometry caches (the geometry
+//! cache itself finds what the new shaders change), a changed scene file
+//! starts both afresh.
 
 use serde_json::{json, Value};
 use sheen_diag::{CollectingReporter, Diagnostic, Severity, SourceMap};
-use sheen_reyes::{Progress, RenderOutput, RenderSettings};
+use sheen_reyes::{GeometryCache, Progress, RenderOutput, RenderSettings};
 use sheen_rsl::{CompileOptions, ParamInfo, ParamOverride, ParamValue, ValueType};
 use sheen_scene::{Attributes, FileShaderLoader, Frame, Scene, ShaderInstance};
 use std::collections::{HashMap, HashSet};
@@ -74,6 +79,7 @@ struct Loaded {
     frame: Frame,
     instances: Vec<Instance>,
     textures: Arc<sheen_tex::TextureCache>,
+    geometry: Arc<GeometryCache>,
 }
 
 /// A parameter value set from the page, kept to be set again when a
@@ -103,6 +109,8 @@ pub struct Session {
     /// Each file's bytes when last read or written here, so a change
     /// notice for a file that did not change reads nothing again.
     known: HashMap<PathBuf, Vec<u8>>,
+    /// Most bytes of grids kept between renders.
+    geometry_budget: usize,
 }
 
 impl Session {
@@ -125,9 +133,19 @@ impl Session {
             frames: 0,
             edits: vec![],
             known: HashMap::new(),
+            geometry_budget: sheen_reyes::DEFAULT_GEOMETRY_BUDGET,
         };
         session.reload(false);
         Ok(session)
+    }
+
+    /// Keeps at most `bytes` of grids between renders (0: none; the splits
+    /// are still kept).
+    pub fn set_geometry_budget(&mut self, bytes: usize) {
+        self.geometry_budget = bytes;
+        if let Some(loaded) = &mut self.loaded {
+            loaded.geometry = Arc::new(GeometryCache::new(bytes));
+        }
     }
 
     /// Reads the scene file again (and the shaders whose files changed);
@@ -166,8 +184,21 @@ impl Session {
                 self.known.insert(file, bytes);
             }
         }
-        let textures = Arc::new(sheen_reyes::texture_cache(&frame));
-        self.loaded = Some(Loaded { frame, instances, textures });
+        // A changed shader keeps what renders of the frame share (the
+        // geometry cache sees for itself what the new frame changes); a
+        // changed scene file, which may name other textures or have had
+        // them remade, starts afresh.
+        let fresh = sheen_reyes::texture_cache(&frame);
+        let kept = self.loaded.take().filter(|old| {
+            let (a, b) = (old.textures.options(), fresh.options());
+            keep_edits
+                && (a.memory, &a.search_path, a.shadow_bias) == (b.memory, &b.search_path, b.shadow_bias)
+        });
+        let (textures, geometry) = match kept {
+            Some(old) => (old.textures, old.geometry),
+            None => (Arc::new(fresh), Arc::new(GeometryCache::new(self.geometry_budget))),
+        };
+        self.loaded = Some(Loaded { frame, instances, textures, geometry });
         if keep_edits {
             for edit in std::mem::take(&mut self.edits) {
                 let same = self.instance_name(edit.instance) == Some(edit.shader.as_str());
@@ -271,6 +302,7 @@ impl Session {
             progress: Some(progress),
             textures: Some(loaded.textures.clone()),
             region: None,
+            geometry: Some(loaded.geometry.clone()),
         };
         let reporter = CollectingReporter::default();
         let output = sheen_reyes::render(&loaded.frame, &settings, &reporter);
