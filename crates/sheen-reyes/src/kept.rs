@@ -313,7 +313,7 @@ fn same_options(a: &Options, b: &Options) -> bool {
         xres, yres, pixel_aspect, frame_aspect, screen_window, crop_window, clipping, clipping_planes,
         pixel_samples, filter, exposure, quantize, depth_quantize, aov_quantize, jitter, grid_size,
         bucket_size, eye_splits, search_paths, shutter, depth_of_field, depth_filter, z_threshold,
-        relative_detail, shadow_bias, texture_memory, loop_iterations, user,
+        relative_detail, shadow_bias, shadow_bias1, texture_memory, loop_iterations, user,
     } ignoring { imager, displays })
         && a.displays.len() == b.displays.len()
         && a.displays.iter().zip(&b.displays).all(|(a, b)| same_display(a, b))
@@ -363,8 +363,13 @@ fn same_attributes(a: &Attributes, b: &Attributes) -> bool {
         color, opacity, shading_rate, shading_interpolation, sides, matte, texture_coordinates, identifier,
         basis, displacement_bound, trim_curves, flatness, motion_factor, bound, detail_range, detail,
         detail_to_world, user,
-    } ignoring { surface, displacement, atmosphere, lights, area_light, interior, exterior })
+    } ignoring { surface, displacement, atmosphere, lights, area_light, interior, exterior, coshaders })
         && same_instance(&a.displacement, &b.displacement)
+        // A displacement shader may call the co-shaders in scope.
+        && a.coshaders.len() == b.coshaders.len()
+        && a.coshaders.iter().zip(&b.coshaders).all(|((na, ia), (nb, ib))| {
+            na == nb && same_instance(&Some(ia.clone()), &Some(ib.clone()))
+        })
         && shader_space(&a.surface) == shader_space(&b.surface)
 }
 
