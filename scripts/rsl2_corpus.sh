@@ -1,15 +1,15 @@
 #!/bin/sh
 # The RSL 2.0 compatibility count of docs/rsl2.md: every `.sl` file at the
-# head of the mirrored public repositories (MIRRORS, default /work/.mirror,
+# head of the mirrored public repositories (the directory MIRRORS names,
 # each a bare clone in NAME/repo) that uses RSL 2.0 — a class, a struct,
 # a `shader` variable, getshader(s)/getlight(s)/getvar, push/resize — is
 # checked with `sheen check`, with every directory of its own repository
 # that holds a header as an include directory. Prints one line per file,
 # "ok" or the first error, then the count.
-#   scripts/rsl2_corpus.sh [path/to/sheen]
+#   MIRRORS=DIR scripts/rsl2_corpus.sh [path/to/sheen]
 set -u
 SHEEN=$(realpath "${1:-target/release/sheen}")
-MIRRORS=${MIRRORS:-/work/.mirror}
+MIRRORS=${MIRRORS:?set MIRRORS to the directory of mirrored repositories}
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 PATTERN='\bgetshaders?\s*\(|\bgetlights?\s*\(|\bgetvar\s*\(|^\s*(public\s+)?shader\s+[A-Za-z_]+\s*(\[|;|=)|^\s*class\s+[A-Za-z_]+\s*\(|\bresize\s*\(|\bpush\s*\(|^\s*struct\s+[A-Za-z_]+'
