@@ -8,6 +8,20 @@ cd "$(dirname "$0")/.."
 
 cargo test --release
 
+# `sheen serve` in a real browser (crates/sheen/tests/serve_browser.rs):
+# Debian's Chromium and its WebDriver, installed only when missing. The
+# test is ignored by plain `cargo test`, so it is run here by name, and
+# before the Python module is built: maturin builds sheen-ri with its own
+# set of dependencies, after which cargo would build sheen-ri and sheen
+# again for this test.
+if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then
+    sudo=""
+    if [ "$(id -u)" != 0 ]; then sudo="sudo"; fi
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium chromium-driver
+fi
+cargo test --release -p sheen --test serve_browser -- --ignored
+
 # The Python module (python/, `import sheen`), tested with pytest. A virtual
 # environment in target/py-venv, made only when missing (Debian's python3
 # needs python3-venv for that), holds pinned maturin, numpy and pytest; the
@@ -27,17 +41,6 @@ fi
 PATH="$PWD/$venv/bin:$PATH" CARGO_TARGET_DIR="$PWD/target" \
     "$venv/bin/pip" install -q --no-build-isolation --no-deps --force-reinstall ./python
 "$venv/bin/python" -m pytest -q python/tests
-
-# `sheen serve` in a real browser (crates/sheen/tests/serve_browser.rs):
-# Debian's Chromium and its WebDriver, installed only when missing. The
-# test is ignored by plain `cargo test`, so it is run here by name.
-if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then
-    sudo=""
-    if [ "$(id -u)" != 0 ]; then sudo="sudo"; fi
-    $sudo apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium chromium-driver
-fi
-cargo test --release -p sheen --test serve_browser -- --ignored
 
 # `sheen farm` on a real one-node Slurm cluster on localhost (a minute or
 # two): installs Debian's slurm-wlm and munge with apt-get when they are
