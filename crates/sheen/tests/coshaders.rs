@@ -8,9 +8,8 @@
 
 mod common;
 
-use common::scratch;
+use common::{render_unit_screen, scratch, sheen};
 use std::path::Path;
-use std::process::{Command, Output};
 
 const SIDE: usize = 32;
 /// Cells along each side of the square.
@@ -98,62 +97,19 @@ fn write_shaders(dir: &Path) {
     }
 }
 
-fn sheen(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sheen"))
-        .current_dir(dir)
-        .args(args)
-        .env("SHEEN_SHADER_CACHE", "off")
-        .output()
-        .unwrap()
-}
-
 /// Renders `world` then the square at SIDE × SIDE in floats
 /// (orthographic, the screen [0, 1]², no filtering across pixels) and
 /// returns RGB per pixel.
 fn render(name: &str, world: &str) -> Vec<[f32; 3]> {
     let dir = scratch(name);
     write_shaders(&dir);
-    let rib = format!(
-        "Option \"searchpath\" \"shader\" [\".:@\"]\nFormat {SIDE} {SIDE} 1\nProjection \"orthographic\"\n\
-         ScreenWindow 0 1 0 1\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\nQuantize \"rgba\" 0 0 0 0\n\
-         Display \"out.tif\" \"file\" \"rgb\"\nWorldBegin\n{world}\n{SQUARE}WorldEnd\n"
-    );
-    std::fs::write(dir.join("scene.rib"), rib).unwrap();
-    let out = sheen(&dir, &["render", "scene.rib"]);
-    assert!(out.status.success(), "sheen failed:\n{}", String::from_utf8_lossy(&out.stderr));
-    assert!(out.stderr.is_empty(), "unexpected messages:\n{}", String::from_utf8_lossy(&out.stderr));
-    let mut dec = tiff::decoder::Decoder::new(std::fs::File::open(dir.join("out.tif")).unwrap()).unwrap();
-    assert_eq!(dec.dimensions().unwrap(), (SIDE as u32, SIDE as u32));
-    let pixels = match dec.read_image().unwrap() {
-        tiff::decoder::DecodingResult::F32(v) => v.chunks(3).map(|p| [p[0], p[1], p[2]]).collect(),
-        _ => panic!("not a float image"),
-    };
+    let pixels = render_unit_screen(&dir, SIDE, &format!("{world}\n{SQUARE}"));
     let _ = std::fs::remove_dir_all(&dir);
     pixels
 }
 
-/// Every pixel at least two pixels inside its cell against `want(i, j)`
-/// for cell column i (s) and row j (t).
 fn assert_cells(pixels: &[[f32; 3]], want: impl Fn(f32, f32) -> [f32; 3]) {
-    let cell = SIDE / CELLS;
-    let mut checked = 0;
-    for y in 0..SIDE {
-        for x in 0..SIDE {
-            if !(2..cell - 2).contains(&(x % cell)) || !(2..cell - 2).contains(&(y % cell)) {
-                continue;
-            }
-            let (i, j) = ((x / cell) as f32, (y / cell) as f32);
-            let (got, want) = (pixels[y * SIDE + x], want(i, j));
-            for c in 0..3 {
-                assert!(
-                    (got[c] - want[c]).abs() < 1e-6,
-                    "pixel ({x}, {y}) in cell ({i}, {j}): {got:?}, want {want:?}"
-                );
-            }
-            checked += 1;
-        }
-    }
-    assert_eq!(checked, (CELLS * (SIDE / CELLS - 4)).pow(2));
+    common::assert_cells(pixels, SIDE, CELLS, want)
 }
 
 #[test]

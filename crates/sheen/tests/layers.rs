@@ -6,9 +6,7 @@
 
 mod common;
 
-use common::scratch;
-use std::path::Path;
-use std::process::Command;
+use common::{render_unit_screen, scratch};
 
 const SIDE: usize = 64;
 /// Cells along each side of the square.
@@ -117,33 +115,9 @@ fn render(name: &str, world: &str) -> Vec<[f32; 3]> {
     ] {
         std::fs::write(dir.join(file), text).unwrap();
     }
-    let rib = format!(
-        "Option \"searchpath\" \"shader\" [\"{}:@\"]\nFormat {SIDE} {SIDE} 1\nProjection \"orthographic\"\n\
-         ScreenWindow 0 1 0 1\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\nQuantize \"rgba\" 0 0 0 0\n\
-         Display \"out.tif\" \"file\" \"rgb\"\nWorldBegin\n{world}WorldEnd\n",
-        dir.display()
-    );
-    std::fs::write(dir.join("scene.rib"), rib).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_sheen"))
-        .current_dir(&dir)
-        .args(["render", "scene.rib"])
-        .env("SHEEN_SHADER_CACHE", "off")
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "sheen failed:\n{}", String::from_utf8_lossy(&out.stderr));
-    assert!(out.stderr.is_empty(), "unexpected messages:\n{}", String::from_utf8_lossy(&out.stderr));
-    let pixels = read_float_tiff(&dir.join("out.tif"));
+    let pixels = render_unit_screen(&dir, SIDE, world);
     let _ = std::fs::remove_dir_all(&dir);
     pixels
-}
-
-fn read_float_tiff(path: &Path) -> Vec<[f32; 3]> {
-    let mut dec = tiff::decoder::Decoder::new(std::fs::File::open(path).unwrap()).unwrap();
-    assert_eq!(dec.dimensions().unwrap(), (SIDE as u32, SIDE as u32));
-    match dec.read_image().unwrap() {
-        tiff::decoder::DecodingResult::F32(v) => v.chunks(3).map(|p| [p[0], p[1], p[2]]).collect(),
-        _ => panic!("not a float image"),
-    }
 }
 
 /// The square [0, 1]² at z = 1 with s across and t down the image, as

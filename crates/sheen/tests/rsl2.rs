@@ -6,8 +6,7 @@
 
 mod common;
 
-use common::scratch;
-use std::path::Path;
+use common::{render_unit_screen, scratch};
 use std::process::Command;
 
 const SIDE: usize = 32;
@@ -95,62 +94,17 @@ fn render(name: &str, surface: &str) -> Vec<[f32; 3]> {
     {
         std::fs::write(dir.join(file), text).unwrap();
     }
-    let rib = format!(
-        "Option \"searchpath\" \"shader\" [\"{}:@\"]\nFormat {SIDE} {SIDE} 1\nProjection \"orthographic\"\n\
-         ScreenWindow 0 1 0 1\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\nQuantize \"rgba\" 0 0 0 0\n\
-         Display \"out.tif\" \"file\" \"rgb\"\nWorldBegin\n{surface}\n{SQUARE}WorldEnd\n",
-        dir.display()
-    );
-    std::fs::write(dir.join("scene.rib"), rib).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_sheen"))
-        .current_dir(&dir)
-        .args(["render", "scene.rib"])
-        .env("SHEEN_SHADER_CACHE", "off")
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "sheen failed:\n{}", String::from_utf8_lossy(&out.stderr));
-    assert!(out.stderr.is_empty(), "unexpected messages:\n{}", String::from_utf8_lossy(&out.stderr));
-    let pixels = read_float_tiff(&dir.join("out.tif"));
+    let pixels = render_unit_screen(&dir, SIDE, &format!("{surface}\n{SQUARE}"));
     let _ = std::fs::remove_dir_all(&dir);
     pixels
-}
-
-fn read_float_tiff(path: &Path) -> Vec<[f32; 3]> {
-    let mut dec = tiff::decoder::Decoder::new(std::fs::File::open(path).unwrap()).unwrap();
-    assert_eq!(dec.dimensions().unwrap(), (SIDE as u32, SIDE as u32));
-    match dec.read_image().unwrap() {
-        tiff::decoder::DecodingResult::F32(v) => v.chunks(3).map(|p| [p[0], p[1], p[2]]).collect(),
-        _ => panic!("not a float image"),
-    }
 }
 
 /// The square [0, 1]² at z = 1 with s across and t down the image, as
 /// raster x / SIDE and raster y / SIDE.
 const SQUARE: &str = "Patch \"bilinear\" \"P\" [0 1 1  1 1 1  0 0 1  1 0 1]\n";
 
-/// Every pixel at least two pixels inside its cell (away from the
-/// micropolygons that straddle a cell's edge) against `want(i, j)` for
-/// cell column i (s) and row j (t).
 fn assert_cells(pixels: &[[f32; 3]], want: impl Fn(f32, f32) -> [f32; 3]) {
-    let cell = SIDE / CELLS;
-    let mut checked = 0;
-    for y in 0..SIDE {
-        for x in 0..SIDE {
-            if !(2..cell - 2).contains(&(x % cell)) || !(2..cell - 2).contains(&(y % cell)) {
-                continue;
-            }
-            let (i, j) = ((x / cell) as f32, (y / cell) as f32);
-            let (got, want) = (pixels[y * SIDE + x], want(i, j));
-            for c in 0..3 {
-                assert!(
-                    (got[c] - want[c]).abs() < 1e-6,
-                    "pixel ({x}, {y}) in cell ({i}, {j}): {got:?}, want {want:?}"
-                );
-            }
-            checked += 1;
-        }
-    }
-    assert_eq!(checked, (CELLS * (SIDE / CELLS - 4)).pow(2));
+    common::assert_cells(pixels, SIDE, CELLS, want)
 }
 
 #[test]

@@ -163,3 +163,50 @@ pub fn sheen(dir: &Path, args: &[&str]) -> Output {
         .output()
         .unwrap()
 }
+
+/// Renders `world` (which ends with the geometry) into a `side` × `side`
+/// float image in `dir`, orthographic over the screen [0, 1]² with no
+/// filtering across pixels, shaders found in `dir` first; checks the
+/// render printed nothing and returns RGB per pixel (rows from the top).
+pub fn render_unit_screen(dir: &Path, side: usize, world: &str) -> Vec<[f32; 3]> {
+    let rib = format!(
+        "Option \"searchpath\" \"shader\" [\".:@\"]\nFormat {side} {side} 1\nProjection \"orthographic\"\n\
+         ScreenWindow 0 1 0 1\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\nQuantize \"rgba\" 0 0 0 0\n\
+         Display \"out.tif\" \"file\" \"rgb\"\nWorldBegin\n{world}WorldEnd\n"
+    );
+    std::fs::write(dir.join("scene.rib"), rib).unwrap();
+    let out = sheen(dir, &["render", "scene.rib"]);
+    assert!(out.status.success(), "sheen failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stderr.is_empty(), "unexpected messages:\n{}", String::from_utf8_lossy(&out.stderr));
+    let mut dec = tiff::decoder::Decoder::new(std::fs::File::open(dir.join("out.tif")).unwrap()).unwrap();
+    assert_eq!(dec.dimensions().unwrap(), (side as u32, side as u32));
+    match dec.read_image().unwrap() {
+        tiff::decoder::DecodingResult::F32(v) => v.chunks(3).map(|p| [p[0], p[1], p[2]]).collect(),
+        _ => panic!("not a float image"),
+    }
+}
+
+/// Every pixel of a `side`² image of `cells`² cells at least two pixels
+/// inside its cell (away from the micropolygons that straddle a cell's
+/// edge) against `want(i, j)` for cell column i (s) and row j (t).
+pub fn assert_cells(pixels: &[[f32; 3]], side: usize, cells: usize, want: impl Fn(f32, f32) -> [f32; 3]) {
+    let cell = side / cells;
+    let mut checked = 0;
+    for y in 0..side {
+        for x in 0..side {
+            if !(2..cell - 2).contains(&(x % cell)) || !(2..cell - 2).contains(&(y % cell)) {
+                continue;
+            }
+            let (i, j) = ((x / cell) as f32, (y / cell) as f32);
+            let (got, want) = (pixels[y * side + x], want(i, j));
+            for c in 0..3 {
+                assert!(
+                    (got[c] - want[c]).abs() < 1e-6,
+                    "pixel ({x}, {y}) in cell ({i}, {j}): {got:?}, want {want:?}"
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, (cells * (side / cells - 4)).pow(2));
+}
