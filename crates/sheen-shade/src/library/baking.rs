@@ -15,7 +15,7 @@
 //! that reaches its corners; `"interpolate" 1` on a grid shaded at its
 //! corners averages each micropolygon's four corners, as Aqsis does.
 
-use super::BuiltinFn;
+use super::{optional_pairs, BuiltinFn};
 use crate::exec::Exec;
 use crate::regs::RegFile;
 use sheen_math::{Matrix, Vec3};
@@ -70,26 +70,6 @@ fn current_to(ex: &mut Exec, name: &str, what: &str) -> Option<Matrix> {
     m
 }
 
-/// The name–value pairs after the fixed arguments: each name (a uniform
-/// string) with its value's register.
-fn pairs(ex: &mut Exec, rf: &RegFile, args: &[Reg], what: &str) -> Vec<(String, Reg)> {
-    let mut out = vec![];
-    for pair in args.chunks(2) {
-        let [name, v] = *pair else {
-            ex.warn(format!("an optional argument of `{what}` has a name but no value; it is ignored"));
-            break;
-        };
-        if rf.s[name as usize].is_empty() {
-            ex.warn(format!(
-                "the optional arguments of `{what}` come as pairs of a name and a value; these are ignored"
-            ));
-            break;
-        }
-        out.push((rf.string(name, 0).to_string(), v));
-    }
-    out
-}
-
 /// The points of the grid that stand for a micropolygon (or, on a grid
 /// shaded at its corners without interpolation, every point).
 fn kept_point(ex: &Exec, i: usize, interpolate: bool) -> bool {
@@ -115,7 +95,7 @@ fn bake3d(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
     let (preg, nreg) = (args[2], args[3]);
     let (mut interpolate, mut radius, mut scale, mut space) = (false, None, None, "world".to_string());
     let mut channels: Vec<(String, ChannelType, Reg)> = vec![];
-    for (name, v) in pairs(ex, rf, &args[4..], "bake3d") {
+    for (name, v) in optional_pairs(ex, rf, &args[4..], "bake3d") {
         match name.as_str() {
             "interpolate" => interpolate = at(rf, v, 0, 0) != 0.0,
             "radius" => radius = Some(v),
@@ -256,7 +236,7 @@ fn texture3d(ex: &mut Exec, rf: &mut RegFile, args: &[Reg], dst: Option<Reg>) {
     let (preg, nreg) = (args[1], args[2]);
     let mut space = "world".to_string();
     let mut wanted: Vec<(String, Reg)> = vec![];
-    for (name, v) in pairs(ex, rf, &args[3..], "texture3d") {
+    for (name, v) in optional_pairs(ex, rf, &args[3..], "texture3d") {
         match name.as_str() {
             "coordsystem" => space = rf.s[v as usize].first().map_or(space, |s| s.to_string()),
             // Brick-map and blur settings: every lookup here filters the

@@ -171,6 +171,27 @@ fn lookup(imp: &str) -> Option<BuiltinFn> {
 
 // ----- helpers shared by the library files -----------------------------------
 
+/// The name–value pairs of a call's optional arguments: each name (a
+/// uniform string) with its value's register; a broken list gives one
+/// warning and ends there.
+pub(crate) fn optional_pairs(ex: &mut Exec, rf: &RegFile, args: &[Reg], what: &str) -> Vec<(String, Reg)> {
+    let mut out = vec![];
+    for pair in args.chunks(2) {
+        let [name, v] = *pair else {
+            ex.warn(format!("an optional argument of `{what}` has a name but no value; it is ignored"));
+            break;
+        };
+        if rf.s[name as usize].is_empty() {
+            ex.warn(format!(
+                "the optional arguments of `{what}` come as pairs of a name and a value; these are ignored"
+            ));
+            break;
+        }
+        out.push((rf.string(name, 0).to_string(), v));
+    }
+    out
+}
+
 /// `dst[i] = f(a[i])` for a float result.
 #[inline]
 pub(crate) fn map_f1(rf: &mut RegFile, args: &[Reg], dst: Option<Reg>, f: impl Fn(f32) -> f32) {

@@ -110,18 +110,7 @@ pub(super) fn options<'a>(
         point_based: false,
         outputs: vec![],
     };
-    for pair in args.chunks(2) {
-        let [name, v] = *pair else {
-            ex.warn(format!("an optional argument of `{what}` has a name but no value; it is ignored"));
-            break;
-        };
-        if rf.s[name as usize].is_empty() {
-            ex.warn(format!(
-                "the optional arguments of `{what}` come as pairs of a name and a value; these are ignored"
-            ));
-            break;
-        }
-        let name = rf.string(name, 0).to_string();
+    for (name, v) in super::optional_pairs(ex, rf, args, what) {
         let string = || rf.s[v as usize].first().map(|s| s.to_string());
         let number = || rf.f[v as usize].first().copied();
         let known = COMMON.contains(&name.as_str()) || own.contains(&name.as_str());
